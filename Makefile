@@ -1,49 +1,90 @@
-# comotion — every target creates .venv when missing and installs the project into it.
+# comotion — every target creates .venv when missing and installs the project into it from the
+# lock files in locks/: exact versions with their hashes, so a fresh clone gets what was tested.
+# uv installs them (itself installed by pip from locks/uv.txt, hashes checked); `make lock`
+# refreshes the locks to the newest releases, `make test-latest` runs the suite on the newest
+# releases and `make test-lowest` on the lowest the pyproject admits, each in a venv of its own.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+UV_HOME := .uv
+UV := $(UV_HOME)/bin/uv
 STAMP := $(VENV)/.installed-test
-BENCH_STAMP := $(VENV)/.installed-bench
+BENCH_STAMP := $(VENV)/.installed-dev
+# The dev lock is a superset of the test lock: a venv set up for bench or lint also tests and demos.
+ENV_STAMP = $(if $(wildcard $(BENCH_STAMP)),$(BENCH_STAMP),$(STAMP))
 # Numba caches compiled kernels here, so JIT compilation happens once per machine.
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 export MPLBACKEND ?= Agg
 # Small dense problems on 2 shared cores: threaded BLAS oversubscribes and runs up to 100x slower.
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
+# uv uses the machine's python3 and never downloads an interpreter of its own.
+export UV_PYTHON_DOWNLOADS := never
+LOCK := $(UV) pip compile --quiet pyproject.toml --universal --python-version 3.11 --generate-hashes
 
-.PHONY: demo test bench lint clean help
+.PHONY: demo test test-latest test-lowest bench lint lock clean help
 
 help:
 	@echo "make demo   - set up .venv and run 'comotion reproduce --quick' (report in ./comotion-report)"
 	@echo "make test   - set up .venv and run the test suite"
 	@echo "make bench  - run the benchmarks side by side with peer libraries"
 	@echo "make lint   - ruff check"
+	@echo "make lock   - refresh locks/ to the newest releases the pyproject admits"
+	@echo "make test-latest - the suite on the newest releases of every dependency (.venv-latest)"
+	@echo "make test-lowest - the suite on the lowest releases the pyproject admits (.venv-lowest)"
 
-$(BIN)/python:
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
+$(UV): locks/uv.txt
+	$(PYTHON) -m venv $(UV_HOME)
+	$(UV_HOME)/bin/python -m pip install --quiet --require-hashes --no-deps -r locks/uv.txt
+	@touch $(UV)
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+$(BIN)/python: | $(UV)
+	$(UV) venv --quiet --python $(PYTHON) $(VENV)
+
+# pip sync makes the venv exactly the lock (removing what the lock no longer lists).
+$(STAMP): locks/test.txt pyproject.toml | $(BIN)/python
+	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes locks/test.txt
+	$(UV) pip install --quiet --python $(BIN)/python --no-deps -e .
+	@rm -f $(BENCH_STAMP)
 	@touch $(STAMP)
 
-$(BENCH_STAMP): pyproject.toml $(STAMP)
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+$(BENCH_STAMP): locks/dev.txt pyproject.toml | $(BIN)/python
+	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes locks/dev.txt
+	$(UV) pip install --quiet --python $(BIN)/python --no-deps -e .
+	@rm -f $(STAMP)
 	@touch $(BENCH_STAMP)
 
-demo: $(STAMP)
+demo: $(ENV_STAMP)
 	$(BIN)/comotion reproduce --quick --out comotion-report
 	@echo "report: $(CURDIR)/comotion-report/report.html"
 
-test: $(STAMP)
+test: $(ENV_STAMP)
 	$(BIN)/python -m pytest -n 2 -q
+
+test-latest: | $(UV)
+	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest
+	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade --refresh -e ".[test,bench]"
+	.venv-latest/bin/comotion --version
+	.venv-latest/bin/python -m pytest -n 2 -q
+
+test-lowest: | $(UV)
+	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-lowest
+	$(UV) pip install --quiet --python .venv-lowest/bin/python --resolution lowest-direct \
+		--reinstall -e ".[test,bench]"
+	.venv-lowest/bin/comotion --version
+	.venv-lowest/bin/python -m pytest -n 2 -q
+
+lock: | $(UV)
+	$(LOCK) --upgrade --extra test -o locks/test.txt
+	$(LOCK) --upgrade --extra dev -o locks/dev.txt
+	$(UV) pip compile --quiet locks/uv.in --universal --python-version 3.11 --generate-hashes \
+		--upgrade -o locks/uv.txt
 
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/run.py
 
 lint: $(BENCH_STAMP)
-	$(BIN)/python -m pip install --quiet "ruff>=0.5"
 	$(BIN)/ruff check src tests benchmarks examples
 
 clean:
-	rm -rf $(VENV) .numba-cache comotion-report .pytest_cache
+	rm -rf $(VENV) .venv-latest .venv-lowest $(UV_HOME) .numba-cache comotion-report .pytest_cache
