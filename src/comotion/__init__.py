@@ -17,6 +17,8 @@ from ._errors import (
 
 __version__ = "0.1.0"
 
+from ._versions import RESULT_DEPENDENCIES, versions, versions_line  # noqa: E402
+
 __all__ = [
     "ComotionError",
     "ConvergenceError",
@@ -24,6 +26,9 @@ __all__ = [
     "InvalidInputError",
     "SafetyError",
     "UnknownNameError",
+    "RESULT_DEPENDENCIES",
     "UnstableConfigurationWarning",
     "__version__",
+    "versions",
+    "versions_line",
 ]

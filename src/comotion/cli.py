@@ -13,6 +13,26 @@ from ._cli._common import new_group, print_json
 from ._errors import ComotionError
 
 app = new_group("comotion: tightly coupled two-agent tasks (reproductions, analyses, robot loop).")
+
+
+def _print_version(asked: bool) -> None:
+    if asked:
+        from . import versions_line
+
+        typer.echo(versions_line())
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[bool, typer.Option(
+        "--version", is_eager=True, callback=_print_version,
+        help="Print the versions of comotion, Python, MuJoCo, NumPy, Numba and SciPy, and exit.",
+    )] = False,
+) -> None:
+    """comotion: tightly coupled two-agent tasks (reproductions, analyses, robot loop)."""
+
+
 app.add_typer(stability.app, name="stability")
 app.add_typer(sim.app, name="sim")
 app.add_typer(spatial.app, name="spatial")

@@ -12,7 +12,8 @@ def iso(moment):
 
 
 def write_metrics(out_dir, experiment_id, *, started=None, elapsed_s=1.0, holds=True,
-                  checks=None, media=(), files=None, seed=7, quick=True, legacy=False):
+                  checks=None, media=(), files=None, seed=7, quick=True, legacy=False,
+                  versions=None):
     """Write ``<out_dir>/<id>/metrics.json`` (and ``files``: name -> bytes) like the runner.
 
     ``legacy`` leaves out ``run`` and ``media``, as files written before they existed.
@@ -32,6 +33,8 @@ def write_metrics(out_dir, experiment_id, *, started=None, elapsed_s=1.0, holds=
     if not legacy:
         metrics["run"] = {"started": iso(started or NOW), "version": "0.1.0", "seed": seed,
                           "quick": quick}
+        if versions is not None:
+            metrics["run"]["versions"] = versions
         metrics["media"] = [{"name": Path(f).stem, "file": f,
                              "kind": "video" if f.endswith((".webm", ".mp4")) else "image"}
                             for f in media]

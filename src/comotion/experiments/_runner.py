@@ -16,7 +16,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from .. import __version__
+from .. import __version__, versions
 from .._fileio import atomic_write_bytes, atomic_write_text
 from ..jsonable import to_jsonable
 from ._params import params_as_dict
@@ -173,6 +173,7 @@ def run_experiment(
         "run": {
             "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "version": __version__,
+            "versions": versions(),
             "seed": seed,
             "quick": quick,
         },

@@ -1,4 +1,4 @@
-"""X-kitchen: the cooperative kitchen task end to end (issue 14; the deliverable's Fig. 2.1).
+"""X-kitchen: the cooperative kitchen task end to end (the deliverable's Fig. 2.1).
 
 The central executive grounds ``fridge`` and ``table`` in what the stereo head saw during
 exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the kitchen
@@ -21,8 +21,8 @@ Beside them, the series ``hebbian_carry`` (same seed, in-process): the same epis
 Hebbian interaction learning as the carry's learner (:mod:`comotion.experiments._kitchen_carry`),
 its learning curve on the figure and its comparison with the ILC in the notes.
 
-Targets (chosen by issue 14, not a paper): success rate >= 90 % over the episodes (20 in the full
-run), RMS interaction force of the last three episodes at most 1/5 of the first episode's.
+Targets (chosen for this task, not by a paper): success rate >= 90 % over the episodes (20 in
+the full run), RMS interaction force of the last three episodes at most 1/5 of the first episode's.
 """
 
 from __future__ import annotations
@@ -166,12 +166,12 @@ def _nanmean(values: list[float]) -> float:
 @register(
     "X-kitchen",
     title="The cooperative kitchen task end to end: executive, gaze, grounding, carry with ILC",
-    source="issue 14 (deliverable Fig. 2.1); S grounding, V gaze, G coupling ILC",
+    source="deliverable Fig. 2.1; S grounding, V gaze, G coupling ILC",
     params=XKitchenParams(),
     quick=replace(XKitchenParams(), episodes=4, ablation_episodes=2, hebbian_episodes=2,
                   carry_s=2.0, video=False),
-    reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (issue 14 target)",
-              "force_ratio": f"<= {FORCE_RATIO_TARGET} (issue 14 target)"},
+    reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (the task's target)",
+              "force_ratio": f"<= {FORCE_RATIO_TARGET} (the task's target)"},
 )
 def run(params: XKitchenParams, ctx: RunContext) -> ExperimentResult:
     config = KitchenConfig(acuity=params.acuity, move_probability=params.move_probability,

@@ -228,6 +228,31 @@ def _date(moment: datetime.datetime | None) -> str:
     return "date unknown" if moment is None else moment.strftime("%Y-%m-%d %H:%M:%S UTC")
 
 
+def _versions_text(run: dict[str, Any]) -> str:
+    """"; python 3.11.7, mujoco 4.2.0, …" from a run's ``versions``, empty without them."""
+    found = run.get("versions")
+    if not isinstance(found, dict):
+        return ""
+    return "; " + html.escape(", ".join(f"{name} {value}" for name, value in found.items()
+                                        if name != "comotion"))
+
+
+def _environments_line(records: list[dict[str, Any]]) -> str:
+    """The report header's line naming the library versions the runs were made with."""
+    seen = []
+    for m in records:
+        run = m.get("run") if isinstance(m.get("run"), dict) else {}
+        text = _versions_text(run).removeprefix("; ")
+        if text and text not in seen:
+            seen.append(text)
+    if not seen:
+        return ""
+    if len(seen) == 1:
+        return f'<p class="muted" id="versions">made with {seen[0]}</p>'
+    return ('<p class="stale" id="versions">the sections were made with different versions: '
+            + " | ".join(seen) + "</p>")
+
+
 def _run_line(metrics: dict[str, Any], earlier: bool) -> str:
     run = metrics.get("run") if isinstance(metrics.get("run"), dict) else {}
     moment = _started(metrics)
@@ -238,7 +263,7 @@ def _run_line(metrics: dict[str, Any], earlier: bool) -> str:
     line = (f'<p class="muted run">run {html.escape(_date(moment))}; comotion '
             f'{html.escape(str(version))}; seed {html.escape(str(seed))}; {variant}; source: '
             f'{html.escape(str(metrics.get("source", "")))}; '
-            f'{float(metrics.get("elapsed_s", 0.0)):.2f} s</p>')
+            f'{float(metrics.get("elapsed_s", 0.0)):.2f} s{_versions_text(run)}</p>')
     if earlier:
         line = (f'<p class="stale">from an earlier run: {html.escape(_date(moment))}</p>'
                 + line)
@@ -377,6 +402,7 @@ def write_report(out_dir: str | os.PathLike[str], *,
         f'<p class="muted">comotion {__version__}; {holding} of {total} experiments reproduce'
         " the papers' reported results. Every measured value was computed by the run named in"
         " its section; the reported column restates the paper.</p>"
+        + _environments_line(records)
         + _gl_line()
         + "".join(f'<p class="stale malformed">skipped: {html.escape(line)}</p>'
                   for line in folder.malformed)

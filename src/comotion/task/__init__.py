@@ -1,4 +1,4 @@
-"""The central executive: goals grounded, planned and executed as skills (issue 14).
+"""The central executive: goals grounded, planned and executed as skills.
 
 The executive links the task-planning level to the sensorimotor level (the CEA of the
 grounding paper, Fig. 2.1): it grounds planning constants in the object-location memory and
