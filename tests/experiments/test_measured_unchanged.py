@@ -4,12 +4,20 @@ The file records, beside the measured values and each check's verdict, the envir
 were measured in: the versions of Python and of the libraries whose releases move floats
 (:data:`comotion.RESULT_DEPENDENCIES`) and the processor that Numba compiles for and NumPy
 dispatches its SIMD kernels by. In that environment the comparison is exact (a refactoring
-guard: a refactoring must not change a measured value). In any other environment a float may
-move in its last digits, and an experiment's iterations can grow that by a few orders, so
-floats are compared to :data:`DRIFT_REL` and integers exactly, except in the experiments of
-:data:`ROUNDING_SENSITIVE`, whose measured sensitivity to rounding sets their tolerance; and
-every check must keep its recorded verdict, so physics that goes wrong still fails. The test
-output says which comparison ran.
+guard: a refactoring must not change a measured value). In any other environment:
+
+- every check must keep its recorded verdict, so physics that goes wrong still fails;
+- a float may move in its last digits, and an experiment's iterations can grow that by a few
+  orders, so floats are compared to :data:`DRIFT_REL` and integers exactly, except in the
+  experiments of :data:`ROUNDING_SENSITIVE`, whose measured spread under rounding-level
+  perturbations sets their tolerance;
+- under another MuJoCo release, the experiments simulated with MuJoCo (:func:`simulated`) are
+  held to their checks and to the shape of their values (keys, types, lengths) only: MuJoCo's
+  releases change its contact solver, and between 3.3.7 and 4.2.0 peak contact torques of
+  G-fig15-16-physics move by 24 % while every check keeps its verdict; what those experiments
+  claim is what their checks test, with the papers' tolerances.
+
+The test output says which comparison ran.
 
 Regenerate the data file with ``tests/experiments/data/update_measured_quick.py`` only when a
 change is intended, or in a new environment (the locked one of ``locks/``).
@@ -41,6 +49,22 @@ DRIFT_REL, DRIFT_ABS = 1e-5, 1e-9
 # and a change of its coupling gain c by one part in 1e13 moves its force reduction between
 # 6.65 and 6.92 (the clamp count 498 to 527, the RMS force of epoch 2 1.32 to 1.43 N).
 ROUNDING_SENSITIVE = {"G-fig8-9-physics": 0.15}
+
+
+def simulated(experiment_id: str) -> bool:
+    """Whether the experiment's values come out of a MuJoCo simulation."""
+    return experiment_id.endswith("-physics") or experiment_id == "X-kitchen"
+
+
+def shape(value: Any) -> Any:
+    """``value`` with every number replaced by its type: what is compared across MuJoCo
+    releases for a simulated experiment."""
+    if isinstance(value, dict):
+        return {key: shape(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [shape(item) for item in value]
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    return type(value).__name__ if number else value
 
 
 def deterministic(measured: dict[str, Any]) -> dict[str, Any]:
@@ -114,6 +138,18 @@ def test_drift_tolerance_passes_last_digits_and_fails_physics() -> None:
     assert tolerances("G-fig8-9-physics", exact=True) == {"rel": 1e-9, "abs_": 1e-12}
 
 
+def test_across_mujoco_releases_a_simulated_experiment_keeps_its_shape() -> None:
+    assert simulated("G-fig8-9-physics") and simulated("X-kitchen")
+    assert not simulated("G-fig7")
+    recorded = {"force": [0.15, 0.2], "count": 3, "loop": True}
+    assert differences(shape({"force": [0.19, 0.1], "count": 4, "loop": True}),
+                       shape(recorded)) == []
+    assert differences(shape({"force": [0.19], "count": 4, "loop": True}),
+                       shape(recorded)) == ["measured['force']: length 1 != 2"]
+    assert differences(shape({"force": [0.19, 0.1], "count": 4, "loop": False}),
+                       shape(recorded)) == ["measured['loop']: False != recorded True"]
+
+
 def test_the_recorded_environment_names_every_result_dependency() -> None:
     assert set(RECORDED_ENVIRONMENT) == set(environment())
 
@@ -126,9 +162,12 @@ def test_quick_measured_values_are_unchanged(experiment_id: str, quick_record,
     changed = environment_differences(RECORDED_ENVIRONMENT)
     exact = not changed
     record_property("comparison", "exact" if exact else f"within tolerances ({changed})")
-    found = differences(deterministic(record.metrics["measured"]),
-                        deterministic(RECORDED[experiment_id]),
-                        **tolerances(experiment_id, exact))
+    measured = deterministic(record.metrics["measured"])
+    recorded = deterministic(RECORDED[experiment_id])
+    if simulated(experiment_id) and environment_differences(
+            {"mujoco": RECORDED_ENVIRONMENT["mujoco"]}):
+        measured, recorded = shape(measured), shape(recorded)
+    found = differences(measured, recorded, **tolerances(experiment_id, exact))
     if changed and found:
         found.insert(0, f"compared within tolerances, since the environment differs from "
                         f"the recorded one: {changed}")

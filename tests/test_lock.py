@@ -1,0 +1,54 @@
+"""The project's .venv holds exactly the versions of its lock, and the locks are well formed."""
+
+import re
+import sys
+from importlib import metadata
+from pathlib import Path
+
+import pytest
+from packaging.markers import Marker
+from packaging.utils import canonicalize_name
+
+ROOT = Path(__file__).resolve().parents[1]
+LOCKS = ROOT / "locks"
+PIN = re.compile(r"^([A-Za-z0-9._-]+)(\[[^\]]*\])?==([^ ;\\]+)\s*(?:;\s*([^\\]+?))?\s*\\?$")
+
+
+def pins(lock: Path) -> dict[str, str]:
+    """The lock's ``name -> version`` for this interpreter (markers evaluated)."""
+    found = {}
+    for line in lock.read_text(encoding="utf-8").splitlines():
+        match = PIN.match(line)
+        if match is None:
+            continue
+        name, _, version, marker = match.groups()
+        if marker is None or Marker(marker).evaluate():
+            found[canonicalize_name(name)] = version
+    return found
+
+
+@pytest.mark.parametrize("lock", ["test.txt", "dev.txt", "uv.txt"])
+def test_every_pin_is_exact_and_hashed(lock):
+    text = (LOCKS / lock).read_text(encoding="utf-8")
+    entries = re.split(r"\n(?=[A-Za-z0-9])", text.split("\n", 2)[2].strip())
+    assert entries
+    for entry in entries:
+        assert "==" in entry.splitlines()[0], entry.splitlines()[0]
+        assert "--hash=sha256:" in entry, f"{entry.splitlines()[0]} has no hash"
+
+
+def test_the_dev_lock_pins_everything_the_test_lock_pins_alike():
+    test, dev = pins(LOCKS / "test.txt"), pins(LOCKS / "dev.txt")
+    assert {name: dev.get(name) for name in test} == test
+
+
+@pytest.mark.skipif(Path(sys.prefix).resolve() != (ROOT / ".venv").resolve(),
+                    reason="not the project's .venv (make test-latest / test-lowest)")
+def test_the_venv_holds_the_locked_versions():
+    installed = {canonicalize_name(d.metadata["Name"]): d.version
+                 for d in metadata.distributions()}
+    stamp = "dev.txt" if (ROOT / ".venv" / ".installed-dev").exists() else "test.txt"
+    locked = pins(LOCKS / stamp)
+    assert {name: installed.get(name) for name in locked} == locked
+    extra = set(installed) - set(locked) - {"comotion"}
+    assert not extra, f"installed but not in locks/{stamp}: {sorted(extra)}"
