@@ -73,7 +73,8 @@ def test_filtered_positions_stay_in_the_box_within_the_limits(start, targets, re
 
 
 class _NoBoxPlant(RecordingPlant):
-    """The same plant, but it does not say what its workspace is."""
+    """The same plant, but it does not say what its workspace is (served with workspace=None,
+    said explicitly: the plant's own refusals are all that keeps it in its box)."""
 
     def __init__(self, plant: MujocoPlant) -> None:
         super().__init__(plant)
@@ -84,7 +85,7 @@ class _NoBoxPlant(RecordingPlant):
 def test_a_plant_that_hides_its_workspace_is_stopped_without_internal_errors() -> None:
     plant = _NoBoxPlant(MujocoPlant("table-contact", axes="y"))
     targets = np.concatenate([np.arange(0.1, 0.3, 0.4 * DT), np.full(20, 0.3)])
-    with RobotServer(plant, limits=LIMITS, mode="lockstep") as server, \
+    with RobotServer(plant, limits=LIMITS, mode="lockstep", workspace=None) as server, \
             UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep") as client:
         client.reset([[0.1]])
         for y in targets:

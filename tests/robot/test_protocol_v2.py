@@ -258,6 +258,7 @@ class PositionsOnly:
     def __init__(self, plant: MujocoPlant) -> None:
         self.plant = plant
         self.dt, self.n_agents, self.n_dims = plant.dt, plant.n_agents, plant.n_dims
+        self.workspace = plant.workspace
 
     def reset(self, position: np.ndarray) -> Measurement:
         return self.plant.reset(position)

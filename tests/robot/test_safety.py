@@ -89,7 +89,7 @@ class _PushPlant:
 
 
 def test_force_limit_stops_the_arm_and_says_so() -> None:
-    plant = SafePlant(_PushPlant(), LIMITS)
+    plant = SafePlant(_PushPlant(), LIMITS, workspace=None)
     plant.reset([[0.6]])
     with pytest.raises(SafetyError, match="stopped after a force above 50 N"):
         for k in range(400):
@@ -294,7 +294,7 @@ def test_a_nan_force_reading_stops_the_arms() -> None:
 
 
 def test_stepping_a_safe_plant_before_its_reset_is_refused_with_one_line() -> None:
-    plant = SafePlant(_PushPlant(), LIMITS)
+    plant = SafePlant(_PushPlant(), LIMITS, workspace=None)
     with pytest.raises(InvalidInputError, match="^the safety filter has not been reset$"):
         plant.step([[0.6]])
 

@@ -37,6 +37,7 @@ class RecordingPlant:
     def __init__(self, plant: MujocoPlant) -> None:
         self.plant = plant
         self.dt, self.n_agents, self.n_dims = plant.dt, plant.n_agents, plant.n_dims
+        self.workspace = plant.workspace
         self.applied: list[np.ndarray] = []
 
     def check_command(self, command: np.ndarray) -> np.ndarray:

@@ -28,7 +28,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._errors import InvalidInputError, SafetyError
-from ..sim import Measurement, Plant
+from ..plant import (
+    Measurement,
+    Plant,
+    Workspace,
+    WorkspaceChoice,
+    plant_workspace,
+    resolve_workspace,
+    takes_poses,
+)
 from ..validation import check_array, check_int, check_positive
 from ._protocol import Flag
 
@@ -565,17 +573,31 @@ class SafePlant:
     reset. A plant that takes pose targets (:func:`takes_poses`) may be reset with
     ``orientations`` and stepped with ``orientations`` and ``joints``, filtered as by the
     server in a version-2 session.
+
+    ``workspace`` is what the filter keeps commands in, as for :class:`RobotServer`: by
+    default (``"plant"``) the plant's declared box (:class:`comotion.sim.BoundedPlant`), and a
+    plant that declares none is refused; a ``(low, high)`` box, m, instead; or None to run
+    without workspace limits, said explicitly. The wrapper declares the box it enforces, so a
+    server or another wrapper around it brakes for the same walls.
     """
 
-    def __init__(self, plant: Plant, limits: SafetyLimits | None = None) -> None:
+    def __init__(self, plant: Plant, limits: SafetyLimits | None = None, *,
+                 workspace: WorkspaceChoice = "plant") -> None:
         if not isinstance(plant, Plant):
             raise InvalidInputError("plant must implement comotion.sim.Plant")
+        box = resolve_workspace(plant, workspace)
         self.plant = plant
         self.limits = limits if limits is not None else SafetyLimits()
         self.dt = plant.dt
         self.n_agents = plant.n_agents
         self.n_dims = plant.n_dims
-        self.filter = SafetyFilter(self.limits, plant.dt, plant_workspace(plant))
+        self.filter = SafetyFilter(self.limits, plant.dt, box)
+
+    @property
+    def workspace(self) -> Workspace | None:
+        """The box the filter keeps commands in, (low, high), m (None: told to run without)."""
+        box = self.filter.workspace
+        return None if box is None else (np.array(box[0]), np.array(box[1]))
 
     def reset(self, position: ArrayLike, orientations: ArrayLike | None = None) -> Measurement:
         if orientations is None:
@@ -636,21 +658,6 @@ def check_command(plant: Plant, command: ArrayLike, orientations: ArrayLike | No
     if checker is not None:
         checker(array, orientations=orientations, joints=joints)
     return array
-
-
-def takes_poses(plant: Plant) -> bool:
-    """Whether ``plant`` takes pose targets: it states ``n_joints`` and its ``step`` takes
-    ``orientations`` and ``joints`` (as :class:`~comotion.sim.mujoco.MujocoPlant`)."""
-    return isinstance(getattr(plant, "n_joints", None), int)
-
-
-def plant_workspace(plant: Plant) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
-    """The box ``plant`` accepts commands in, (low, high) in its commanded axes, if it says
-    (plants with a ``workspace`` attribute), else None."""
-    box = getattr(plant, "workspace", None)
-    if box is None:
-        return None
-    return np.asarray(box[0], dtype=np.float64), np.asarray(box[1], dtype=np.float64)
 
 
 def _with_flags(measurement: Measurement, flags: Flag) -> Measurement:

@@ -29,8 +29,9 @@ datagram then carries an HMAC-SHA256 tag, and one with a bad tag is dropped and 
 
 Every stop the server makes on its own (watchdog, lost stream, refused command, shutdown) brakes
 within ``limits.max_acceleration``; only a force stop uses ``limits.emergency_deceleration``.
-The filter keeps targets inside the plant's ``workspace`` box when the plant states one (as
-:class:`~comotion.sim.mujoco.MujocoPlant` does); a plant that refuses a target without stating
+The filter keeps targets inside the plant's ``workspace`` box (as
+:class:`~comotion.sim.mujoco.MujocoPlant` declares one); a plant that declares none is refused
+unless the server is told ``workspace=(low, high)`` or ``workspace=None``; a plant that refuses a target without stating
 why is braked for, and if it refuses the braking target too, the arms stop at the last accepted
 target (counted as ``emergency_holds``).
 
@@ -68,6 +69,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import ComotionError, InvalidInputError
+from ..plant import WorkspaceChoice, resolve_workspace
 from ..sim import Measurement, Plant
 from ..validation import check_int, check_positive
 from ._protocol import (
@@ -95,7 +97,6 @@ from ._safety import (
     SafetyLimits,
     check_command,
     check_unit_quaternions,
-    plant_workspace,
     takes_poses,
 )
 
@@ -141,12 +142,17 @@ class RobotServer:
         pass one to choose its channel names or to keep the periods in memory).
     versions : tuple of int
         Protocol versions the server speaks (default: all of :data:`SUPPORTED_VERSIONS`).
+    workspace : "plant", (low, high) or None
+        The box the safety filter keeps targets in: ``"plant"`` (the default) takes the
+        plant's declared ``workspace`` (:class:`comotion.sim.BoundedPlant`) and refuses a
+        plant that declares none; a ``(low, high)`` box, m, in the commanded axes, is used
+        instead; None serves without workspace limits, and must be said explicitly.
 
     Raises
     ------
     InvalidInputError
-        When the port is in use, the address cannot be bound, or a non-loopback address is
-        given without a key.
+        When the port is in use, the address cannot be bound, a non-loopback address is
+        given without a key, or the plant declares no workspace and none was given.
     """
 
     def __init__(
@@ -162,9 +168,11 @@ class RobotServer:
         peer_budget: float = 50.0,
         record: str | os.PathLike[str] | SessionRecorder | None = None,
         versions: tuple[int, ...] = SUPPORTED_VERSIONS,
+        workspace: WorkspaceChoice = "plant",
     ) -> None:
         if not isinstance(plant, Plant):
             raise InvalidInputError("plant must implement comotion.sim.Plant")
+        box = resolve_workspace(plant, workspace)
         port = check_int("port", port, minimum=0, maximum=65535)
         self.mode = check_mode(mode)
         if key is not None and (not isinstance(key, bytes) or not key):
@@ -186,7 +194,7 @@ class RobotServer:
         self.plant = plant
         self.key = key
         self.limits = limits if limits is not None else SafetyLimits()
-        self.filter = SafetyFilter(self.limits, plant.dt, plant_workspace(plant))
+        self.filter = SafetyFilter(self.limits, plant.dt, box)
         self.stats: Counter[str] = Counter()
         self._host = host
         self._socket = _bind(host, port)
