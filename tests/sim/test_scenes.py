@@ -271,7 +271,8 @@ def test_a_held_object_needs_both_arms(tmp_path: Path) -> None:
     one_arm = one_arm.replace("../assets/", f"{SCENES.parent / 'assets'}/")
     scene = _write(tmp_path, one_arm)
     assert _error(UnknownNameError, scene) == (
-        "grasps[1] names arm 'right', but the scene has only the arm(s) left")
+        f"scene file '{scene}': grasps[1] names arm 'right', but the scene has only the arm(s) "
+        "left")
     with pytest.raises(InvalidInputError) as info:
         load_scene("table-contact", n_arms=2)
     assert str(info.value) == "scene 'table-contact' has 1 arm(s), but 2 are needed"
@@ -309,15 +310,19 @@ def test_a_model_that_does_not_compile_is_refused(tmp_path: Path) -> None:
     ('rpy = [0.0, 0.0, 0.0]\nquaternion = [1.0, 0.0, 0.0, 0.0]',
      "arm 'left' may give quaternion or rpy, not both"),
     ('gains = { stiff = 3.0 }', "arm 'left' gains may only set stiffness, damping"),
-    ('gains = { stiffness = -3.0 }', "gains.stiffness must be a number > 0"),
+    ('gains = { stiffness = -3.0 }',
+     "arm 'left' gains.stiffness must be a number in (0, 100000] N/m, got -3.0"),
     ('colour = "red"', "arms[0] has unknown key(s) colour; known: name, model"),
-    ('home = [0.5, 0.0]', "arm 'left' home must have shape (3,)"),
+    ('home = [0.5, 0.0]', "arm 'left' home must be an array of 3 numbers, got [0.5, 0.0]"),
 ])
 def test_bad_arm_entries_are_refused(tmp_path: Path, extra: str, expected: str) -> None:
+    scene = _write(tmp_path, _arm_scene(LWR, "ee", extra).replace(
+        'home = [0.5, 0.0, 1.0]\n', "" if "home" in extra else 'home = [0.5, 0.0, 1.0]\n'))
     with pytest.raises((InvalidInputError, UnknownNameError)) as info:
-        load_scene(_write(tmp_path, _arm_scene(LWR, "ee", extra).replace(
-            'home = [0.5, 0.0, 1.0]\n', "" if "home" in extra else 'home = [0.5, 0.0, 1.0]\n')))
-    assert str(info.value).strip("\"'").startswith(expected)
+        load_scene(scene)
+    message = str(info.value).strip("\"'")
+    # the schema's errors name the file; the model's (the F/T site) name the model file
+    assert message.removeprefix(f"scene file '{scene}': ").startswith(expected)
 
 
 def test_inspect_prints_what_was_loaded(capsys: pytest.CaptureFixture[str],

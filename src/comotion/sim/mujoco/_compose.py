@@ -8,6 +8,7 @@ and attached at its base pose with the prefix ``<arm name>/``; grasps become wel
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +17,7 @@ import numpy as np
 
 from ..._errors import FileFormatError, InvalidInputError, UnknownNameError
 from ._control import ArmLayout
+from ._files import MAX_MESH_BYTES, checked_file, inside_package
 from ._scene import ArmConfig, Scene, SceneObject
 
 __all__ = ["ASSETS", "SHAPE_SIZES", "build_model", "compose", "describe_scene"]
@@ -113,9 +115,23 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
 
 def _load_spec(path: str, label: str) -> mujoco.MjSpec:
     try:
-        return mujoco.MjSpec.from_file(path)
+        spec = mujoco.MjSpec.from_file(path)
     except ValueError as error:
         raise FileFormatError(f"{label} {path!r} does not load: {_first_line(error)}") from None
+    if not path.lower().endswith(".urdf"):  # a URDF's meshes: _resolve_meshes
+        _check_assets(spec, Path(path).parent, label)
+    return spec
+
+
+def _check_assets(spec: mujoco.MjSpec, folder: Path, label: str) -> None:
+    """Every mesh, height field and texture file of an MJCF model is a regular file within
+    the size limit, before MuJoCo's compiler reads it."""
+    for assets, directory in ((spec.meshes, spec.meshdir), (spec.hfields, spec.meshdir),
+                              (spec.textures, spec.texturedir)):
+        for asset in assets:
+            if asset.file:
+                checked_file(folder / directory / asset.file, f"{label}: asset",
+                             MAX_MESH_BYTES)
 
 
 def _compile(spec: mujoco.MjSpec, label: str) -> mujoco.MjModel:
@@ -182,22 +198,23 @@ def _resolve_meshes(spec: mujoco.MjSpec, label: str, folder: Path,
                     package_paths: tuple[str, ...]) -> None:
     for mesh in spec.meshes:
         uri = mesh.file
-        if uri.startswith("package://"):
-            mesh.file = str(_resolve_package(uri, label, package_paths))
-        else:
-            path = folder / uri
-            if not path.is_file():
-                raise FileFormatError(f"{label}: mesh file {str(path)!r} does not exist")
-            mesh.file = str(path)
+        path = (_resolve_package(uri, label, package_paths) if uri.startswith("package://")
+                else folder / uri)
+        mesh.file = str(checked_file(path, f"{label}: mesh", MAX_MESH_BYTES))
 
 
 def _resolve_package(uri: str, label: str, package_paths: tuple[str, ...]) -> Path:
-    """``package://PKG/REST`` inside a folder that holds PKG, or inside PKG itself."""
+    """``package://PKG/REST`` inside a folder that holds PKG, or inside PKG itself; REST must
+    stay inside the package's folder."""
     package, _, rest = uri[len("package://"):].partition("/")
+    if package in ("", ".", ".."):
+        raise FileFormatError(f"{label}: {uri!r} names no package")
     for root in map(Path, package_paths):
-        for candidate in (root / package / rest, root / rest if root.name == package else None):
-            if candidate is not None and candidate.is_file():
-                return candidate
+        for folder in (root / package, root if root.name == package else None):
+            if folder is not None:
+                candidate = inside_package(folder, rest, uri, label)
+                if os.path.lexists(candidate):
+                    return candidate
     searched = ", ".join(package_paths) or "none given (use package_paths or --package-path)"
     raise FileFormatError(f"{label}: cannot resolve {uri!r} in the package paths: {searched}")
 

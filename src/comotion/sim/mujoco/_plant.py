@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..._errors import InvalidInputError
+from ..._errors import ConvergenceError, InvalidInputError
 from ...validation import check_array, check_int, check_positive
 from .._plant import Measurement
 from ._compose import compose
@@ -25,6 +25,11 @@ _AXES = "xyz"
 _REACH_MARGIN_M = 0.01
 _SETTLE_S = 0.25
 _UNIT_TOLERANCE = 1e-3  # accepted deviation of a quaternion's norm from 1 (renormalised)
+# MuJoCo's own divergence checks: on a non-finite or huge state it warns, resets the data and
+# carries on, so a run would go on measuring from a reset state.
+_DIVERGENCE = {mujoco.mjtWarning.mjWARN_BADQACC: "acceleration",
+               mujoco.mjtWarning.mjWARN_BADQVEL: "velocity",
+               mujoco.mjtWarning.mjWARN_BADQPOS: "position"}
 
 
 class MujocoPlant:
@@ -185,8 +190,11 @@ class MujocoPlant:
         if self.person is not None:
             self.person.new_epoch()
         self._t = 0.0
+        self._ready = False
+        before = self._divergences()
         for _ in range(int(round(_SETTLE_S / self.model.opt.timestep))):
             self._physics_step(targets, np.zeros_like(targets))
+        self._check_divergence(before, "while settling after a reset")
         self.data.time = 0.0
         self._t = 0.0
         self._ready = True
@@ -216,11 +224,28 @@ class MujocoPlant:
             self._posture[:] = postures  # in place: the control arguments hold this array
         start = self._target
         velocity = (targets - start) / self.dt
+        before = self._divergences()
         for target in start + (targets - start) * self._fractions:  # linear interpolation
             self._physics_step(target, velocity)
         self._target = targets
         self._t += self.dt
+        self._check_divergence(before, f"at t = {self._t:.4g} s")
         return self.measure()
+
+    def _divergences(self) -> tuple[int, ...]:
+        return tuple(int(self.data.warning[w].number) for w in _DIVERGENCE)
+
+    def _check_divergence(self, before: tuple[int, ...], when: str) -> None:
+        """Raise ConvergenceError (the plant then needs a reset) if MuJoCo found the physics
+        diverged since ``before`` (and reset its state)."""
+        grown = [word for word, old, new in zip(_DIVERGENCE.values(), before,
+                                                self._divergences(), strict=True) if new > old]
+        if grown:
+            self._ready = False
+            raise ConvergenceError(
+                f"scene {self.scene.name!r} diverged {when}: MuJoCo found a non-finite or huge "
+                f"{' and '.join(grown)} and reset the physics (physics step "
+                f"{float(self.model.opt.timestep):g} s); reset the plant")
 
     # -- measurement ---------------------------------------------------------------------------
     def measure(self) -> Measurement:

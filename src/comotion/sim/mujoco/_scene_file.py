@@ -63,11 +63,17 @@ scene files in ``scenes/``. The format, with units (every angle in radians, ever
 Joint limits and motor torque limits come from the arm model: a joint motor's ``ctrlrange``
 where the model has one, else the joint's ``actuatorfrcrange`` (a URDF's ``effort``), for which a
 motor is added. The arm's joints are the hinges from its base to the end effector.
+
+Every number is range-checked against a physical bound (:data:`BOUNDS`: positions within 100 m
+of the origin, a physics step of 10 us to 50 ms, ...), every file is checked before it is read
+(a regular file within its size limit, see :mod:`._files`), and any problem is one
+:class:`FileFormatError` or :class:`InvalidInputError` line naming the file and the key.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -76,16 +82,41 @@ import mujoco
 import numpy as np
 
 from ..._errors import FileFormatError, InvalidInputError, UnknownNameError
-from ...validation import check_array, check_int, check_number, check_positive
+from ...validation import check_array, check_int
 from ._compose import SHAPE_SIZES, compose
 from ._control import ImpedanceGains
+from ._files import MAX_MODEL_BYTES, MAX_SCENE_BYTES, checked_file, read_text, resolved
 from ._person import PersonImpedance
 from ._scene import ArmConfig, Grasp, Scene, SceneObject
 
-__all__ = ["SCENES", "list_scenes", "load_scene"]
+__all__ = ["BOUNDS", "SCENES", "list_scenes", "load_scene"]
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 _PERSON_KEYS = ("site", "times", "path", "stiffness", "damping", "variability", "timing_jitter")
+_TWO_PI = 2.0 * math.pi
+#: The range of every number of a scene file: (low, high, unit, low exclusive), by kind.
+BOUNDS: dict[str, tuple[float, float, str, bool]] = {
+    "position": (-100.0, 100.0, "m", False),  # a room or a hall, not a city
+    "timestep": (1e-5, 0.05, "s", False),  # 100 kHz to 20 Hz physics
+    "size": (0.0, 10.0, "m", True),  # half extents of a body
+    "mass": (0.0, 1000.0, "kg", True),
+    "friction": (0.0, 10.0, "", False),  # MuJoCo's sliding, torsional, rolling coefficients
+    "angle": (-_TWO_PI, _TWO_PI, "rad", False),  # rpy angles and IK seeds
+    "quaternion": (-1.01, 1.01, "", False),  # components of a unit quaternion
+    "stiffness": (0.0, 1e5, "N/m", True),  # the LWR allows 5000 N/m
+    "damping": (0.0, 1e4, "N s/m", True),
+    "rot_stiffness": (0.0, 1e4, "N m/rad", True),  # the LWR allows 300 N m/rad
+    "rot_damping": (0.0, 1e3, "N m s/rad", True),
+    "null_stiffness": (0.0, 1e3, "N m/rad", True),
+    "null_damping": (0.0, 1e2, "N m s/rad", True),
+    "time": (0.0, 3600.0, "s", False),  # a person's path: at most an hour
+    "person_stiffness": (0.0, 1e4, "N/m", True),
+    "person_damping": (0.0, 1e3, "N s/m", False),
+    "variability": (0.0, 1.0, "m", False),
+    "timing_jitter": (0.0, 10.0, "s", False),
+}
+_MAX_ENTRIES = 10_000  # samples of a person's path, joints of an IK seed
+_MAX_NAME = 200  # characters of a name
 
 
 def list_scenes() -> list[str]:
@@ -119,12 +150,18 @@ def load_scene(scene: str | Path, package_paths: tuple[str | Path, ...] | list[s
     if n_arms is not None:
         n_arms = check_int("n_arms", n_arms, minimum=1)
     path = _scene_path(scene)
+    text = read_text(path, "scene file", MAX_SCENE_BYTES)
     try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
+        table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise FileFormatError(f"scene file {str(path)!r} is not valid TOML: {error}") from None
-    extra_paths = tuple(str(Path(p).expanduser().resolve()) for p in package_paths)
-    parsed = _parse_scene(path, table, extra_paths)
+    except RecursionError:
+        raise FileFormatError(f"scene file {str(path)!r} is nested too deeply") from None
+    extra_paths = tuple(str(resolved(Path(p), "package path")) for p in package_paths)
+    try:
+        parsed = _parse_scene(path, table, extra_paths)
+    except (InvalidInputError, UnknownNameError) as error:
+        raise type(error)(f"scene file {str(path)!r}: {error}") from None
     if n_arms is not None and parsed.n_arms != n_arms:
         raise InvalidInputError(
             f"scene {parsed.name!r} has {parsed.n_arms} arm(s), but {n_arms} are needed")
@@ -143,9 +180,9 @@ def _scene_path(scene: str | Path) -> Path:
             raise InvalidInputError(
                 f"scene {text!r} must be a .toml scene file (an arm model goes into a scene "
                 "file's [[arms]] table)")
-        if not path.is_file():
+        if not path.exists() and not path.is_symlink():
             raise FileFormatError(f"scene file {text!r} does not exist")
-        return path.resolve()
+        return checked_file(resolved(path, "scene file"), "scene file", MAX_SCENE_BYTES)
     raise UnknownNameError(
         f"unknown scene {text!r}; known scenes: {', '.join(list_scenes())}")
 
@@ -155,12 +192,12 @@ def _parse_scene(path: Path, table: dict[str, Any], extra_paths: tuple[str, ...]
     _known_keys("scene file", table, ("description", "stage", "timestep", "package_paths",
                                        "tool_rotation", "workspace", "arms", "table",
                                        "objects", "obstacles", "grasps", "person"))
-    own_paths = tuple(str(where / p) for p in _strings("package_paths",
-                                                        table.get("package_paths", [])))
+    own_paths = tuple(str(resolved(where / p, "package_paths entry"))
+                      for p in _strings("package_paths", table.get("package_paths", [])))
     workspace = _table("workspace", table.get("workspace"))
     _known_keys("workspace", workspace, ("low", "high"))
-    low = _vector("workspace.low", workspace.get("low"), 3)
-    high = _vector("workspace.high", workspace.get("high"), 3)
+    low = _vector("workspace.low", workspace.get("low"), 3, "position")
+    high = _vector("workspace.high", workspace.get("high"), 3, "position")
     if any(lo >= hi for lo, hi in zip(low, high, strict=True)):
         raise InvalidInputError(f"workspace.low must be below workspace.high, got {low} and {high}")
     arms_data = table.get("arms")
@@ -183,7 +220,7 @@ def _parse_scene(path: Path, table: dict[str, Any], extra_paths: tuple[str, ...]
         workspace_low=low,
         workspace_high=high,
         stage=None if "stage" not in table else _existing(where, "stage", table["stage"]),
-        timestep=None if timestep is None else check_positive("timestep", timestep),
+        timestep=None if timestep is None else _number("timestep", timestep, "timestep"),
         package_paths=extra_paths + own_paths,
         table=None if "table" not in table else _parse_body("table", {
             "name": "table", "shape": "box", **_table("table", table["table"])}),
@@ -192,7 +229,7 @@ def _parse_scene(path: Path, table: dict[str, Any], extra_paths: tuple[str, ...]
                         enumerate(_list("obstacles", table.get("obstacles", [])))),
         grasps=grasps,
         person=None if "person" not in table else _parse_person(table["person"]),
-        description=str(table.get("description", "")),
+        description=_string("description", table.get("description", "")),
     )
 
 
@@ -204,23 +241,24 @@ def _parse_arm(index: int, arm: Any, where: Path) -> ArmConfig:
     name = _name(f"{label}.name", arm.get("name"))
     label = f"arm {name!r}"
     gains = _table(f"{label} gains", arm.get("gains", {}))
-    try:
-        impedance = ImpedanceGains(**{k: float(v) for k, v in gains.items()})
-    except TypeError:
-        fields = ", ".join(ImpedanceGains.__dataclass_fields__)
+    fields = tuple(ImpedanceGains.__dataclass_fields__)
+    if set(gains) - set(fields):
         raise InvalidInputError(
-            f"{label} gains may only set {fields}, got {sorted(gains)}") from None
+            f"{label} gains may only set {', '.join(fields)}, got {sorted(gains)}")
+    impedance = ImpedanceGains(**{k: _number(f"{label} gains.{k}", v, k)
+                                  for k, v in gains.items()})
     seed = arm.get("ik_seed")
     return ArmConfig(
         name=name,
         model=_existing(where, f"{label} model", arm.get("model")),
-        position=_vector(f"{label} position", arm.get("position", [0.0, 0.0, 0.0]), 3),
+        position=_vector(f"{label} position", arm.get("position", [0.0, 0.0, 0.0]), 3,
+                         "position"),
         quaternion=_orientation(label, arm),
         end_effector=_name(f"{label} end_effector", arm.get("end_effector")),
         ft_sensor=None if "ft_sensor" not in arm else _name(f"{label} ft_sensor",
                                                             arm["ft_sensor"]),
-        home=_vector(f"{label} home", arm.get("home"), 3),
-        ik_seed=None if seed is None else _vector(f"{label} ik_seed", seed, None),
+        home=_vector(f"{label} home", arm.get("home"), 3, "position"),
+        ik_seed=None if seed is None else _vector(f"{label} ik_seed", seed, None, "angle"),
         gains=impedance,
     )
 
@@ -233,9 +271,7 @@ def _parse_body(label: str, body: Any) -> SceneObject:
     if shape not in SHAPE_SIZES:
         raise InvalidInputError(
             f"{label} shape must be one of {', '.join(SHAPE_SIZES)}, got {shape!r}")
-    size = _vector(f"{label} size", body.get("size"), SHAPE_SIZES[shape])
-    if min(size) <= 0.0:
-        raise InvalidInputError(f"{label} size must be positive, got {list(size)}")
+    size = _vector(f"{label} size", body.get("size"), SHAPE_SIZES[shape], "size")
     sites = _table(f"{label} sites", body.get("sites", {}))
     mass = body.get("mass")
     friction = body.get("friction")
@@ -243,13 +279,14 @@ def _parse_body(label: str, body: Any) -> SceneObject:
         name=_name(f"{label} name", body.get("name")),
         shape=shape,
         size=size,
-        position=_vector(f"{label} position", body.get("position"), 3),
+        position=_vector(f"{label} position", body.get("position"), 3, "position"),
         quaternion=_orientation(label, body),
-        mass=None if mass is None else check_positive(f"{label} mass", mass),
+        mass=None if mass is None else _number(f"{label} mass", mass, "mass"),
         free=_bool(f"{label} free", body.get("free", False)),
         collide=_bool(f"{label} collide", body.get("collide", True)),
-        friction=None if friction is None else _vector(f"{label} friction", friction, 3),
-        sites=tuple((_name(f"{label} site", k), _vector(f"{label} site {k}", v, 3))
+        friction=None if friction is None else _vector(f"{label} friction", friction, 3,
+                                                       "friction"),
+        sites=tuple((_name(f"{label} site", k), _vector(f"{label} site {k}", v, 3, "position"))
                     for k, v in sites.items()),
     )
 
@@ -269,8 +306,21 @@ def _parse_grasp(index: int, grasp: Any, arms: list[str], objects: set[str]) -> 
 def _parse_person(person: Any) -> tuple[tuple[str, Any], ...]:
     person = _table("person", person)
     _known_keys("person", person, _PERSON_KEYS)
-    PersonImpedance(**{k: (np.asarray(v, dtype=np.float64) if k in ("times", "path") else v)
-                       for k, v in person.items()})  # validates
+    if "times" not in person or "path" not in person:
+        raise InvalidInputError("person needs times (s) and path (m)")
+    checked: dict[str, Any] = {"site": _name("person.site", person.get("site"))}
+    checked["times"] = np.array(_vector("person.times", person["times"], None, "time"))
+    checked["path"] = np.array([_vector(f"person.path[{i}]", point, 3, "position")
+                                for i, point in enumerate(_list("person.path", person["path"],
+                                                                "an array of points"))])
+    for key, kind in (("stiffness", "person_stiffness"), ("damping", "person_damping"),
+                      ("variability", "variability"), ("timing_jitter", "timing_jitter")):
+        if key in person:
+            checked[key] = _number(f"person.{key}", person[key], kind)
+    try:
+        PersonImpedance(**checked)  # times increasing, one point per time
+    except InvalidInputError as error:
+        raise InvalidInputError(f"person {error}") from None
     return tuple(sorted((k, _frozen(v)) for k, v in person.items()))
 
 
@@ -279,9 +329,11 @@ def _orientation(label: str, table: dict[str, Any]) -> tuple[float, float, float
         raise InvalidInputError(f"{label} may give quaternion or rpy, not both")
     if "rpy" in table:
         quat = np.empty(4)
-        mujoco.mju_euler2Quat(quat, np.array(_vector(f"{label} rpy", table["rpy"], 3)), "XYZ")
+        rpy = _vector(f"{label} rpy", table["rpy"], 3, "angle")
+        mujoco.mju_euler2Quat(quat, np.array(rpy), "XYZ")
         return tuple(float(q) for q in quat)  # type: ignore[return-value]
-    quat = _vector(f"{label} quaternion", table.get("quaternion", [1.0, 0.0, 0.0, 0.0]), 4)
+    quat = _vector(f"{label} quaternion", table.get("quaternion", [1.0, 0.0, 0.0, 0.0]), 4,
+                   "quaternion")
     norm = math.sqrt(sum(q * q for q in quat))
     if abs(norm - 1.0) > 1e-3:
         raise InvalidInputError(
@@ -300,12 +352,10 @@ def _rotation(name: str, value: Any) -> tuple[tuple[float, float, float], ...]:
 
 
 def _existing(where: Path, name: str, value: Any) -> str:
-    if not isinstance(value, str) or not value:
+    if not isinstance(value, str) or not value or "\0" in value:
         raise InvalidInputError(f"{name} must be a file path, got {value!r}")
-    path = (where / value).expanduser().resolve()
-    if not path.is_file():
-        raise FileFormatError(f"{name} file {str(path)!r} does not exist")
-    return str(path)
+    path = resolved(where / value, f"{name} file")
+    return str(checked_file(path, name, MAX_MODEL_BYTES))
 
 
 def _known_keys(label: str, table: dict[str, Any], known: tuple[str, ...]) -> None:
@@ -321,22 +371,50 @@ def _table(name: str, value: Any) -> dict[str, Any]:
     return value
 
 
-def _list(name: str, value: Any) -> list[Any]:
+def _list(name: str, value: Any, what: str = "an array of tables") -> list[Any]:
     if not isinstance(value, list):
-        raise InvalidInputError(f"{name} must be an array of tables, got {value!r}")
+        raise InvalidInputError(f"{name} must be {what}, got {_short(value)}")
+    if len(value) > _MAX_ENTRIES:
+        raise InvalidInputError(f"{name} has {len(value)} entries, more than {_MAX_ENTRIES}")
     return value
 
 
 def _strings(name: str, value: Any) -> list[str]:
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise InvalidInputError(f"{name} must be an array of strings, got {value!r}")
+    if not isinstance(value, list) or not all(isinstance(v, str) and v and "\0" not in v
+                                              for v in value):
+        raise InvalidInputError(f"{name} must be an array of paths, got {_short(value)}")
+    return value
+
+
+def _string(name: str, value: Any) -> str:
+    if not isinstance(value, str) or not value.isprintable():
+        raise InvalidInputError(f"{name} must be a line of printable text, got {_short(value)}")
     return value
 
 
 def _name(name: str, value: Any) -> str:
-    if not isinstance(value, str) or not value or "/" in value:
-        raise InvalidInputError(f"{name} must be a non-empty name without '/', got {value!r}")
+    if (not isinstance(value, str) or not value or "/" in value or not value.isprintable()
+            or len(value) > _MAX_NAME):
+        raise InvalidInputError(f"{name} must be a non-empty name of printable characters "
+                                f"without '/', got {_short(value)}")
     return value
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _number(name: str, value: Any, kind: str) -> float:
+    """A number of the scene file within :data:`BOUNDS` ``[kind]``."""
+    low, high, unit, exclusive = BOUNDS[kind]
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+            or not math.isfinite(value) or not (low < value if exclusive else low <= value)
+            or value > high):
+        interval = f"{'(' if exclusive else '['}{low:g}, {high:g}]"
+        raise InvalidInputError(f"{name} must be a number in {interval}{' ' + unit if unit else ''}"
+                                f", got {_short(value)}")
+    return float(value)
 
 
 def _bool(name: str, value: Any) -> bool:
@@ -345,11 +423,16 @@ def _bool(name: str, value: Any) -> bool:
     return value
 
 
-def _vector(name: str, value: Any, length: int | None) -> tuple[float, ...]:
+def _vector(name: str, value: Any, length: int | None, kind: str) -> tuple[float, ...]:
     if value is None:
         raise InvalidInputError(f"{name} is missing")
-    array = check_array(name, value, shape=(length,))
-    return tuple(check_number(name, v) for v in array)
+    if not isinstance(value, list) or (length is not None and len(value) != length):
+        expected = "" if length is None else f"{length} "
+        raise InvalidInputError(f"{name} must be an array of {expected}numbers, got "
+                                f"{_short(value)}")
+    if len(value) > _MAX_ENTRIES:
+        raise InvalidInputError(f"{name} has {len(value)} entries, more than {_MAX_ENTRIES}")
+    return tuple(_number(f"{name}[{i}]", v, kind) for i, v in enumerate(value))
 
 def _frozen(value: Any) -> Any:
     return tuple(_frozen(v) for v in value) if isinstance(value, list) else value
