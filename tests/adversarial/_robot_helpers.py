@@ -8,6 +8,20 @@ from comotion.sim import Measurement
 from comotion.sim.mujoco import MujocoPlant
 
 
+class Forwarding:
+    """A wrapper around a MuJoCo plant, as a user writes one (no ``workspace`` forwarded)."""
+
+    def __init__(self, plant: MujocoPlant) -> None:
+        self.plant = plant
+        self.dt, self.n_agents, self.n_dims = plant.dt, plant.n_agents, plant.n_dims
+
+    def reset(self, position: np.ndarray) -> Measurement:
+        return self.plant.reset(position)
+
+    def step(self, command: np.ndarray) -> Measurement:
+        return self.plant.step(command)
+
+
 class RecordingPlant:
     """Forwards to a MuJoCo plant and records every target the server applied (and refusals)."""
 

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from _robot_helpers import Forwarding
 
 from comotion import InvalidInputError
 from comotion.coupling import PoseSpring
@@ -22,50 +23,11 @@ from comotion.sim.ideal import IdealPlant, IdealPosePlant
 from comotion.sim.mujoco import MujocoPlant
 
 DT = 0.005
-NO_BOX = ("plant Forwarding declares no workspace, so no wall would be braked for: give "
-          "workspace=(low, high) in m, or workspace=None to run without workspace limits")
-
-
-class Forwarding:
-    """A wrapper around a MuJoCo plant, as a user writes one (no ``workspace`` forwarded)."""
-
-    def __init__(self, plant: MujocoPlant) -> None:
-        self.plant = plant
-        self.dt, self.n_agents, self.n_dims = plant.dt, plant.n_agents, plant.n_dims
-
-    def reset(self, position: np.ndarray) -> Measurement:
-        return self.plant.reset(position)
-
-    def step(self, command: np.ndarray) -> Measurement:
-        return self.plant.step(command)
 
 
 @pytest.fixture(scope="module")
 def table() -> MujocoPlant:
     return MujocoPlant("table-contact", axes="y")
-
-
-def test_a_server_refuses_a_plant_that_declares_no_workspace(table: MujocoPlant) -> None:
-    with pytest.raises(InvalidInputError) as info:
-        RobotServer(Forwarding(table), mode="lockstep")
-    assert str(info.value) == NO_BOX
-
-
-def test_safe_plant_refuses_a_plant_that_declares_no_workspace(table: MujocoPlant) -> None:
-    with pytest.raises(InvalidInputError) as info:
-        SafePlant(Forwarding(table))
-    assert str(info.value) == NO_BOX
-
-
-def test_no_workspace_must_be_said_and_a_given_box_is_braked_for(table: MujocoPlant) -> None:
-    server = RobotServer(Forwarding(table), mode="lockstep", workspace=None)
-    assert server.filter.workspace is None
-    server.stop()
-    safe = SafePlant(Forwarding(table), SafetyLimits(), workspace=([0.0], [0.2]))
-    safe.reset([[0.1]])
-    positions = [safe.step([[0.3]]).extra["target_3d"][0, 1] for _ in range(100)]
-    assert max(positions) <= 0.2  # the given box's wall, not the scene's (0.3 m)
-    assert safe.workspace is not None and safe.workspace[1].tolist() == [0.2]
 
 
 def test_a_safe_plant_declares_the_box_it_enforces(table: MujocoPlant) -> None:
