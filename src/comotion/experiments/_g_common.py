@@ -164,25 +164,25 @@ class ObstacleParams:
     Their meaning and source are in the module docstring.
     """
 
-    epochs: int = param(7, ge=1)
-    duration: float = param(20.0, gt=0.0)
-    dt: float = param(0.005, gt=0.0)
-    x: float = 0.7
-    y: float = 0.4
-    z_start: float = 0.7
-    z_end: float = 1.3
-    leader_obstacle: list[float] = param([0.7, 0.45, 1.0])
-    follower_obstacle: list[float] = param([0.75, -0.4, 0.9])
-    avoidance_strength: float = 10.0
-    avoidance_beta: float = 2.0
-    stick_stiffness: float = 100.0
+    epochs: int = param(7, ge=1, le=1000, unit="epochs")
+    duration: float = param(20.0, gt=0.0, le=600.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    x: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    y: float = param(0.4, ge=-10.0, le=10.0, unit="m")
+    z_start: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    z_end: float = param(1.3, ge=-10.0, le=10.0, unit="m")
+    leader_obstacle: list[float] = param([0.7, 0.45, 1.0], ge=-10.0, le=10.0, unit="m")
+    follower_obstacle: list[float] = param([0.75, -0.4, 0.9], ge=-10.0, le=10.0, unit="m")
+    avoidance_strength: float = param(10.0, ge=0.0, le=10000.0, unit="1")
+    avoidance_beta: float = param(2.0, ge=0.0, le=100.0, unit="1")
+    stick_stiffness: float = param(100.0, gt=0.0, le=100000.0, unit="N/m")
     stick_mode: str = "norm"
-    c: float = 0.5
-    c2: float = 30.0
-    q: float = 0.99
-    l: float = 1.0
-    n_basis: int = param(60, ge=1)
-    n_weights: int = param(30, ge=1)
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(30.0, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(60, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def stick_pair(params: ObstacleParams, *, follower_avoids: bool) -> tuple[Any, Any]:

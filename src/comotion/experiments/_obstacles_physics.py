@@ -47,17 +47,17 @@ class ObstaclePhysicsParams:
     Their meaning and source are in the module docstring.
     """
 
-    epochs: int = param(7, ge=1)
-    duration: float = param(20.0, gt=0.0)
-    start_z: float = 0.7
-    end_z: float = 1.3
-    c: float = 0.05
-    c2: float = 0.3
-    q: float = 0.99
-    l: float = 1.0
-    avoidance_strength: float = 30.0
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(7, ge=1, le=1000, unit="epochs")
+    duration: float = param(20.0, gt=0.0, le=600.0, unit="s")
+    start_z: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    end_z: float = param(1.3, ge=-10.0, le=10.0, unit="m")
+    c: float = param(0.05, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(0.3, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    avoidance_strength: float = param(30.0, ge=0.0, le=10000.0, unit="1")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
     realtime: bool = False
 
 

@@ -1,7 +1,9 @@
 """Typed experiment parameters: frozen dataclasses whose field types drive ``--set`` parsing.
 
-An experiment declares its parameters as a frozen dataclass; a field may bound its values with
-:func:`param`. Every float parameter must be finite unless its field says otherwise.
+An experiment declares its parameters as a frozen dataclass; every numeric field bounds its
+values with :func:`param`, physically (a lower and an upper bound, and the unit they are in), so
+that ``--set`` refuses a value no experiment could mean and a criterion never meets an input
+that makes it vacuous. Every float parameter must be finite unless its field says otherwise.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ class Bounds:
     le: float | None = None
     lt: float | None = None
     finite: bool = True
+    unit: str = ""
 
     def admits(self, value: float) -> bool:
         """Whether ``value`` lies within these bounds."""
@@ -41,26 +44,36 @@ class Bounds:
             or (self.lt is not None and not value < self.lt)
         )
 
+    @property
+    def two_sided(self) -> bool:
+        """Whether both a lower and an upper bound are set."""
+        return (self.ge is not None or self.gt is not None) and (
+            self.le is not None or self.lt is not None)
+
     def describe(self) -> str:
-        """The bounds in words, e.g. ``"> 0 and finite"``."""
+        """The bounds in words with their unit, e.g. ``"> 0 and <= 600 s"`` (``"1"``: a
+        dimensionless quantity, no unit shown)."""
         parts = [f"{symbol} {limit:g}" for symbol, limit in
                  ((">=", self.ge), (">", self.gt), ("<=", self.le), ("<", self.lt))
                  if limit is not None]
-        if self.finite:
+        if self.finite and not self.two_sided:
             parts.append("finite")
-        return " and ".join(parts) or "any number"
+        text = " and ".join(parts) or "any number"
+        return f"{text} {self.unit}" if self.unit and self.unit != "1" else text
 
 
 _FINITE = Bounds()
 
 
 def param(default: Any, *, ge: float | None = None, gt: float | None = None,
-          le: float | None = None, lt: float | None = None, finite: bool = True) -> Any:
+          le: float | None = None, lt: float | None = None, finite: bool = True,
+          unit: str = "") -> Any:
     """A dataclass field with ``default`` whose numeric values must lie within the bounds.
 
-    A list default is copied for every instance. ``finite=False`` admits ``inf``.
+    ``unit`` is what the bounds are in (``"1"`` for a dimensionless quantity). A list default
+    is copied for every instance. ``finite=False`` admits ``inf``.
     """
-    metadata = {"bounds": Bounds(ge, gt, le, lt, finite)}
+    metadata = {"bounds": Bounds(ge, gt, le, lt, finite, unit)}
     if isinstance(default, list):
         return dataclasses.field(default_factory=lambda: list(default), metadata=metadata)
     return dataclasses.field(default=default, metadata=metadata)

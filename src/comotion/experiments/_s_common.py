@@ -28,14 +28,14 @@ class ExplorationParams:
 
     objects: list[str] = param(["beer", "bread", "coffee", "cup", "dough", "juice", "milk", "pot"])
     fridge_objects: list[str] = param(["beer", "dough", "juice", "milk"])
-    p_home: float = 0.8
-    n_moves: int = param(3, ge=1)
-    noise_m: float = param(0.01, ge=0.0)
-    gamma: float = 1.0
-    w_prune: float = 0.001
-    d_min: float = 1.0
+    p_home: float = param(0.8, ge=0.0, le=1.0, unit="1")
+    n_moves: int = param(3, ge=1, le=1000, unit="moves")
+    noise_m: float = param(0.01, ge=0.0, le=1.0, unit="m")
+    gamma: float = param(1.0, gt=0.0, le=1000.0, unit="1")
+    w_prune: float = param(0.001, ge=0.0, le=1.0, unit="1")
+    d_min: float = param(1.0, ge=0.0, le=1000.0, unit="1")
     method: str = "runnalls"
-    max_deviation_mm: float = 400.0
+    max_deviation_mm: float = param(400.0, gt=0.0, le=10000.0, unit="mm")
 
 
 def placement(params: ExplorationParams, p_home: float) -> dict[str, float]:

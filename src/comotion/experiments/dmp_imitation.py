@@ -22,14 +22,14 @@ from ._plotting import new_figure
 class DmpImitationParams:
     """Parameters of DMP-imitation; their meaning and source are in the module docstring."""
 
-    duration_s: float = param(2.0, gt=0.0)
-    dt: float = param(0.005, gt=0.0)
-    n_weights_per_dim: int = param(30, ge=1)
-    noise_m: float = param(0.0005, ge=0.0)
-    regularization: float = 1e-6
-    goal_shift_m: list[float] = param([0.1, -0.05, 0.08])
+    duration_s: float = param(2.0, gt=0.0, le=600.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    n_weights_per_dim: int = param(30, ge=1, le=1000, unit="basis functions")
+    noise_m: float = param(0.0005, ge=0.0, le=0.1, unit="m")
+    regularization: float = param(1e-6, ge=0.0, le=1.0, unit="1")
+    goal_shift_m: list[float] = param([0.1, -0.05, 0.08], ge=-1.0, le=1.0, unit="m")
     integrator: str = "rk4"
-    smoothing_window: int = 21
+    smoothing_window: int = param(21, ge=1, le=1001, unit="samples")
 
 
 def demonstration(duration_s: float, dt: float, noise_m: float,

@@ -24,14 +24,14 @@ from ._plotting import new_figure
 class GFig1Params:
     """Parameters of G-fig1; their meaning and source are in the module docstring."""
 
-    start: float = 1.3
-    goal: float = 0.9
-    duration: float = param(5.0, gt=0.0)
-    limit: float = 0.9
-    gamma: float = 1e5
-    dt: float = param(0.005, gt=0.0)
-    run_factor: float = 1.5
-    n_weights: int = param(30, ge=1)
+    start: float = param(1.3, ge=-10.0, le=10.0, unit="m")
+    goal: float = param(0.9, ge=-10.0, le=10.0, unit="m")
+    duration: float = param(5.0, gt=0.0, le=600.0, unit="s")
+    limit: float = param(0.9, ge=-10.0, le=10.0, unit="m")
+    gamma: float = param(1e5, gt=0.0, le=1000000000.0, unit="1/m^3")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    run_factor: float = param(1.5, ge=1.0, le=10.0, unit="1")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def rollout(dmp: DMP, term: Any, run_time: float) -> tuple[np.ndarray, np.ndarray]:

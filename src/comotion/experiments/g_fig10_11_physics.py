@@ -47,20 +47,20 @@ LID_HALF_X = 0.17
 class GFig1011PhysicsParams:
     """Parameters of G-fig10-11-physics; their meaning and source are in the module docstring."""
 
-    epochs: int = param(8, ge=1)
-    motion_s: float = param(6.0, gt=0.0)
-    hold_s: float = param(1.0, gt=0.0)
-    start_z: float = 1.0
-    c: float = 0.1
-    c2: float = 0.3
-    q: float = 0.99
-    l: float = 1.0
-    person_stiffness: float = 150.0
-    person_damping: float = 30.0
-    person_variability: float = 0.005
-    person_timing_jitter: float = 0.1
-    n_basis: int = param(30, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(8, ge=1, le=1000, unit="epochs")
+    motion_s: float = param(6.0, gt=0.0, le=600.0, unit="s")
+    hold_s: float = param(1.0, gt=0.0, le=600.0, unit="s")
+    start_z: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    c: float = param(0.1, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(0.3, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    person_stiffness: float = param(150.0, gt=0.0, le=10000.0, unit="N/m")
+    person_damping: float = param(30.0, ge=0.0, le=1000.0, unit="N s/m")
+    person_variability: float = param(0.005, ge=0.0, le=0.1, unit="m")
+    person_timing_jitter: float = param(0.1, ge=0.0, le=2.0, unit="s")
+    n_basis: int = param(30, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
     realtime: bool = False
 
 

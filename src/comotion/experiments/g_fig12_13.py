@@ -27,24 +27,24 @@ from ._plotting import new_figure
 class GFig1213Params:
     """Parameters of G-fig12-13; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    drift_epochs: int = 5
-    drift_rate: float = 0.005
-    drift_amplitude: float = 0.002
-    k: float = param(20.0, gt=0.0)
-    c: float = 0.5
-    c2: float = 30.0
-    q: float = 0.99
-    l: float = 1.0
-    noise: float = param(0.01, ge=0.0)
-    duration: float = param(4.0, gt=0.0)
-    dt: float = param(0.005, gt=0.0)
-    distance: float = 0.4
-    amplitude: float = 0.2
-    omega: float = float(np.pi / 2)
-    z_rate: float = 0.12
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    drift_epochs: int = param(5, ge=0, le=1000, unit="epochs")
+    drift_rate: float = param(0.005, ge=-1.0, le=1.0, unit="m/s")
+    drift_amplitude: float = param(0.002, ge=0.0, le=1.0, unit="m")
+    k: float = param(20.0, gt=0.0, le=100000.0, unit="N/m")
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(30.0, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    noise: float = param(0.01, ge=0.0, le=0.1, unit="m")
+    duration: float = param(4.0, gt=0.0, le=600.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    distance: float = param(0.4, gt=0.0, le=10.0, unit="m")
+    amplitude: float = param(0.2, ge=0.0, le=2.0, unit="m")
+    omega: float = param(float(np.pi / 2), gt=0.0, le=100.0, unit="rad/s")
+    z_rate: float = param(0.12, ge=-1.0, le=1.0, unit="m/s")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def _learner(params: GFig1213Params) -> CouplingILC:

@@ -59,19 +59,19 @@ from ._plotting import new_figure
 class PoseObstacleParams:
     """Parameters of G-fig15-16-pose-physics (see the module docstring)."""
 
-    epochs: int = param(7, ge=1)
-    duration: float = param(20.0, gt=0.0)
-    start_z: float = 0.7
-    end_z: float = 1.3
-    c: float = param(0.05, ge=0.0)
-    c_rotation: float = param(0.05, ge=0.0)
-    c2: float = param(0.3, ge=0.0)
-    q: float = 0.99
-    l: float = 1.0
-    avoidance_strength: float = 30.0
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
-    settle_s: float = param(0.5, gt=0.0)
+    epochs: int = param(7, ge=1, le=1000, unit="epochs")
+    duration: float = param(20.0, gt=0.0, le=600.0, unit="s")
+    start_z: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    end_z: float = param(1.3, ge=-10.0, le=10.0, unit="m")
+    c: float = param(0.05, ge=0.0, le=10.0, unit="m/N")
+    c_rotation: float = param(0.05, ge=0.0, le=10.0, unit="rad/(N m)")
+    c2: float = param(0.3, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    avoidance_strength: float = param(30.0, ge=0.0, le=10000.0, unit="1")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
+    settle_s: float = param(0.5, gt=0.0, le=600.0, unit="s")
     realtime: bool = False
 
 

@@ -26,22 +26,22 @@ from ._plotting import new_figure
 class GFig1718Params:
     """Parameters of G-fig17-18; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    start: float = 1.4
-    goal: float = 0.7
-    duration: float = param(6.0, gt=0.0)
-    tau_ratio: int = 2
-    surface: float = 1.0
-    stiffness: float = param(500.0, gt=0.0)
-    c: float = 0.5
-    c2: float = 30.0
-    q: float = 0.99
-    l: float = 1.0
-    dt: float = param(0.005, gt=0.0)
-    epoch_factor: float = 1.5
-    alpha_fc: float = 1.0
-    n_basis: int = param(30, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    start: float = param(1.4, ge=-10.0, le=10.0, unit="m")
+    goal: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    duration: float = param(6.0, gt=0.0, le=600.0, unit="s")
+    tau_ratio: int = param(2, ge=1, le=10, unit="1")
+    surface: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    stiffness: float = param(500.0, gt=0.0, le=100000.0, unit="N/m")
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(30.0, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    epoch_factor: float = param(1.5, ge=1.0, le=10.0, unit="1")
+    alpha_fc: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(30, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def _mismatch(slow: np.ndarray, fast: np.ndarray, ratio: int) -> float:

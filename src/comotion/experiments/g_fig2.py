@@ -29,17 +29,17 @@ from .g_fig1 import minimum_jerk, rollout
 class GFig2Params:
     """Parameters of G-fig2; their meaning and source are in the module docstring."""
 
-    start: float = 1.4
-    goal: float = 0.7
-    duration: float = param(5.0, gt=0.0)
-    object: float = 1.0
-    stiffness: float = param(500.0, gt=0.0)
-    c: float = 0.1
-    c2: float = 30.0
-    alpha_z: float = 36.0
-    dt: float = param(0.005, gt=0.0)
-    run_time: float = 12.0
-    n_weights: int = param(30, ge=1)
+    start: float = param(1.4, ge=-10.0, le=10.0, unit="m")
+    goal: float = param(0.7, ge=-10.0, le=10.0, unit="m")
+    duration: float = param(5.0, gt=0.0, le=600.0, unit="s")
+    object: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    stiffness: float = param(500.0, gt=0.0, le=100000.0, unit="N/m")
+    c: float = param(0.1, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(30.0, ge=0.0, le=1000.0, unit="s")
+    alpha_z: float = param(36.0, gt=0.0, le=1000.0, unit="1/s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    run_time: float = param(12.0, gt=0.0, le=600.0, unit="s")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 OVERSHOOT_TOLERANCE = 0.005  # 0.5 % of the steady-state force
 

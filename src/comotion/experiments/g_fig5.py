@@ -23,27 +23,32 @@ from ._params import param
 from ._plotting import new_figure
 
 
+# Tracking holds within 5 % of the desired force, and never more loosely than 0.75 N (5 % of the
+# paper's 15 N), whatever force is asked for.
+_MAX_TRACKING_ERROR_N = 0.75
+
+
 @dataclass(frozen=True)
 class GFig5Params:
     """Parameters of G-fig5; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    start: float = 1.0
-    goal: float = 0.6
-    duration: float = param(5.0, gt=0.0)
-    surface: float = 0.665
-    stiffness: float = param(1000.0, gt=0.0)
-    desired_force: float = 15.0
-    contact_threshold: float = 0.5
-    c: float = 0.5
-    c2: float = 2.0
-    q: float = 0.99
-    l: float = 1.0
-    dt: float = param(0.005, gt=0.0)
-    epoch_factor: float = 1.4
-    alpha_fc: float = 1.0
-    n_basis: int = param(30, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    start: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    goal: float = param(0.6, ge=-10.0, le=10.0, unit="m")
+    duration: float = param(5.0, gt=0.0, le=600.0, unit="s")
+    surface: float = param(0.665, ge=-10.0, le=10.0, unit="m")
+    stiffness: float = param(1000.0, gt=0.0, le=100000.0, unit="N/m")
+    desired_force: float = param(15.0, gt=0.0, le=100.0, unit="N")
+    contact_threshold: float = param(0.5, gt=0.0, le=50.0, unit="N")
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(2.0, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    epoch_factor: float = param(1.4, ge=1.0, le=10.0, unit="1")
+    alpha_fc: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(30, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def _contact_index(record: EpochRecord, threshold: float) -> int:
@@ -86,7 +91,8 @@ def run(params: GFig5Params, ctx: RunContext) -> ExperimentResult:
     }
     checks = [
         Check.at_most("final epoch: mean |F - 15 N| over the last 20 % of the epoch, N",
-                      tracking[-1], 0.05 * params.desired_force, reported="tracks 15 N"),
+                      tracking[-1], min(0.05 * params.desired_force, _MAX_TRACKING_ERROR_N),
+                      reported="tracks 15 N"),
         Check.at_most("final tracking error relative to the first epoch's", tracking[-1] /
                       tracking[0], 0.2, reported="force learned"),
         Check.at_most("max |y_last - y_first| over the motion range", overlap, 0.1,

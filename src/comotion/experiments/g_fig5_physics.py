@@ -37,19 +37,19 @@ from ._plotting import new_figure
 class GFig5PhysicsParams:
     """Parameters of G-fig5-physics; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    start: float = 1.0
-    end: float = 0.6
-    motion_s: float = param(5.0, gt=0.0)
-    epoch_s: float = param(6.0, gt=0.0)
-    desired_force: float = 15.0
-    contact_threshold: float = 3.0
-    c: float = 0.05
-    c2: float = 0.3
-    q: float = 0.99
-    l: float = 1.0
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    start: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    end: float = param(0.6, ge=-10.0, le=10.0, unit="m")
+    motion_s: float = param(5.0, gt=0.0, le=600.0, unit="s")
+    epoch_s: float = param(6.0, gt=0.0, le=600.0, unit="s")
+    desired_force: float = param(15.0, gt=0.0, le=100.0, unit="N")
+    contact_threshold: float = param(3.0, gt=0.0, le=50.0, unit="N")
+    c: float = param(0.05, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(0.3, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
     realtime: bool = False
 
 

@@ -32,22 +32,22 @@ from ._plotting import new_figure
 class GFig7Params:
     """Parameters of G-fig7; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    k: float = param(20.0, gt=0.0)
-    c: float = 0.5
-    c2: float = 30.0
-    q: float = 0.99
-    l: float = 1.0
-    noise: float = param(0.01, ge=0.0)
-    duration: float = param(4.0, gt=0.0)
-    dt: float = param(0.005, gt=0.0)
-    amplitude: float = 0.2
-    omega: float = float(np.pi / 2)
-    z_rate_left: float = 0.12
-    z_rate_right: float = 0.14
-    distance: float = 0.8
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    k: float = param(20.0, gt=0.0, le=100000.0, unit="N/m")
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(30.0, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    noise: float = param(0.01, ge=0.0, le=0.1, unit="m")
+    duration: float = param(4.0, gt=0.0, le=600.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    amplitude: float = param(0.2, ge=0.0, le=2.0, unit="m")
+    omega: float = param(float(np.pi / 2), gt=0.0, le=100.0, unit="rad/s")
+    z_rate_left: float = param(0.12, ge=-1.0, le=1.0, unit="m/s")
+    z_rate_right: float = param(0.14, ge=-1.0, le=1.0, unit="m/s")
+    distance: float = param(0.8, gt=0.0, le=10.0, unit="m")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
 
 
 def trajectories(params: GFig7Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

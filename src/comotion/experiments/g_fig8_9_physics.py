@@ -36,16 +36,16 @@ from ._plotting import new_figure
 class GFig89PhysicsParams:
     """Parameters of G-fig8-9-physics; their meaning and source are in the module docstring."""
 
-    epochs: int = param(7, ge=1)
-    duration: float = param(10.0, gt=0.0)
-    amplitude: float = 0.2
-    z_rate: float = 0.07
-    c: float = 0.05
-    c2: float = 0.3
-    q: float = 0.99
-    l: float = 1.0
-    n_basis: int = param(40, ge=1)
-    n_weights: int = param(30, ge=1)
+    epochs: int = param(7, ge=1, le=1000, unit="epochs")
+    duration: float = param(10.0, gt=0.0, le=600.0, unit="s")
+    amplitude: float = param(0.2, ge=0.0, le=2.0, unit="m")
+    z_rate: float = param(0.07, ge=-1.0, le=1.0, unit="m/s")
+    c: float = param(0.05, ge=0.0, le=10.0, unit="m/N")
+    c2: float = param(0.3, ge=0.0, le=1000.0, unit="s")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(40, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(30, ge=1, le=1000, unit="basis functions")
     realtime: bool = False
 
 

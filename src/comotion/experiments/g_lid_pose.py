@@ -53,22 +53,22 @@ from ._plotting import new_figure
 class GLidPoseParams:
     """Parameters of G-lid-pose; their meaning and source are in the module docstring."""
 
-    epochs: int = param(10, ge=1)
-    duration: float = param(4.0, gt=0.0)
-    dt: float = param(0.005, gt=0.0)
-    box_yaw_deg: float = 8.0
-    start_z: float = 1.0
-    end_z: float = 0.86
-    half_width: float = param(0.2, gt=0.0)
-    translational_stiffness: float = param(500.0, gt=0.0)
-    rotational_stiffness: float = param(20.0, gt=0.0)
-    c: float = param(0.002, ge=0.0)
-    c_rotation: float = param(0.05, ge=0.0)
-    q: float = 0.99
-    l: float = 20.0
-    n_basis: int = param(30, ge=1)
-    n_weights: int = param(20, ge=1)
-    fit_tolerance_deg: float = param(0.5, gt=0.0)
+    epochs: int = param(10, ge=1, le=1000, unit="epochs")
+    duration: float = param(4.0, gt=0.0, le=600.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    box_yaw_deg: float = param(8.0, ge=-180.0, le=180.0, unit="deg")
+    start_z: float = param(1.0, ge=-10.0, le=10.0, unit="m")
+    end_z: float = param(0.86, ge=-10.0, le=10.0, unit="m")
+    half_width: float = param(0.2, gt=0.0, le=10.0, unit="m")
+    translational_stiffness: float = param(500.0, gt=0.0, le=100000.0, unit="N/m")
+    rotational_stiffness: float = param(20.0, gt=0.0, le=10000.0, unit="N m/rad")
+    c: float = param(0.002, ge=0.0, le=10.0, unit="m/N")
+    c_rotation: float = param(0.05, ge=0.0, le=10.0, unit="rad/(N m)")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(20.0, ge=0.0, le=100.0, unit="1")
+    n_basis: int = param(30, ge=1, le=1000, unit="basis functions")
+    n_weights: int = param(20, ge=1, le=1000, unit="basis functions")
+    fit_tolerance_deg: float = param(0.5, gt=0.0, le=5.0, unit="deg")
 
 
 def yaw_deg(quaternions: NDArray[np.float64]) -> NDArray[np.float64]:

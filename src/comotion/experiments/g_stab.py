@@ -64,28 +64,28 @@ REPORTED_ERROR = 0.062813
 class GStabParams:
     """Parameters of G-stab; their meaning and source are in the module docstring."""
 
-    alpha_z: float = 10.0
-    beta_z: float = 2.5
-    tau: float = 1.0
-    c: float = 0.5
-    k: float = param(200.0, gt=0.0)
-    c2: float = 1.0
-    dt: float = param(0.005, gt=0.0)
-    samples: int = param(500, ge=1, le=MAX_LIFTED_SAMPLES)
-    q: float = 0.99
-    l: float = 1.0
-    goal_gap: float = 5.0
-    f_d: float = 0.0
+    alpha_z: float = param(10.0, gt=0.0, le=1000.0, unit="1/s")
+    beta_z: float = param(2.5, gt=0.0, le=1000.0, unit="1/s")
+    tau: float = param(1.0, gt=0.0, le=100.0, unit="s")
+    c: float = param(0.5, ge=0.0, le=10.0, unit="m/N")
+    k: float = param(200.0, gt=0.0, le=100000.0, unit="N/m")
+    c2: float = param(1.0, ge=0.0, le=1000.0, unit="s")
+    dt: float = param(0.005, gt=0.0, le=0.1, unit="s")
+    samples: int = param(500, ge=1, le=MAX_LIFTED_SAMPLES, unit="samples")
+    q: float = param(0.99, ge=0.0, le=1.0, unit="1")
+    l: float = param(1.0, ge=0.0, le=100.0, unit="1")
+    goal_gap: float = param(5.0, ge=-100.0, le=100.0, unit="m")
+    f_d: float = param(0.0, ge=-1000.0, le=1000.0, unit="N")
     form: str = "derived"
-    epochs: int = param(400, ge=1)
-    l_sweep_max: float = 4.0
-    locus_alpha_z: float = 48.0
-    locus_beta_z: float = 12.0
-    locus_tau: float = 1.0
-    locus_c2: float = 1.0
-    locus_ck_max: float = 10000.0
-    locus_points: int = param(401, ge=1)
-    random_systems: int = param(2000, ge=1)
+    epochs: int = param(400, ge=1, le=100000, unit="epochs")
+    l_sweep_max: float = param(4.0, gt=0.0, le=100.0, unit="1")
+    locus_alpha_z: float = param(48.0, gt=0.0, le=1000.0, unit="1/s")
+    locus_beta_z: float = param(12.0, gt=0.0, le=1000.0, unit="1/s")
+    locus_tau: float = param(1.0, gt=0.0, le=100.0, unit="s")
+    locus_c2: float = param(1.0, ge=0.0, le=1000.0, unit="s")
+    locus_ck_max: float = param(10000.0, gt=0.0, le=10000000.0, unit="1")
+    locus_points: int = param(401, ge=2, le=100000, unit="points")
+    random_systems: int = param(2000, ge=1, le=1000000, unit="systems")
     search: bool = True
 
 # The grid of natural values searched for the unstated parameters (beta_z = alpha_z / 4).

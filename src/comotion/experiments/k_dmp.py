@@ -20,19 +20,25 @@ from ._params import param
 from ._plotting import new_figure
 
 
+# "Reaches the goal": within 1 mm, fixed, so that no start or goal makes the check vacuous (a
+# tolerance of 1 % of |g - s| grew with the input: 1e306 cm for a start of 1e308 cm).
+_GOAL_TOLERANCE_CM = 0.1
+
+
 @dataclass(frozen=True)
 class KDmpParams:
     """Parameters of K-dmp; their meaning and source are in the module docstring."""
 
-    duration_samples: int = 1000
-    sampling_hz: float = 200.0
-    alpha: float = 0.75
-    alpha_xi: float = 1.0
-    alpha_w: float = 1.0
-    start_cm: float = -5.0
-    goal_cm: float = 5.0
-    weights: list[float] = param([0.0, 0.1, 0.25, 0.35, 0.25, 0.1, -0.1, -0.2, -0.1, 0.0])
-    settle_samples: int = param(200, ge=1)
+    duration_samples: int = param(1000, ge=10, le=1000000, unit="samples")
+    sampling_hz: float = param(200.0, gt=0.0, le=10000.0, unit="Hz")
+    alpha: float = param(0.75, gt=0.0, le=10.0, unit="1/sample")
+    alpha_xi: float = param(1.0, gt=0.0, le=100.0, unit="1")
+    alpha_w: float = param(1.0, gt=0.0, le=100.0, unit="1")
+    start_cm: float = param(-5.0, ge=-1000.0, le=1000.0, unit="cm")
+    goal_cm: float = param(5.0, ge=-1000.0, le=1000.0, unit="cm")
+    weights: list[float] = param(
+        [0.0, 0.1, 0.25, 0.35, 0.25, 0.1, -0.1, -0.2, -0.1, 0.0], ge=-1000.0, le=1000.0, unit="1")
+    settle_samples: int = param(200, ge=1, le=1000000, unit="samples")
 
 
 def _rollout(params: KDmpParams, dt: float, duration: float, weights: list[float]
@@ -75,7 +81,7 @@ def run(params: KDmpParams, ctx: RunContext) -> ExperimentResult:
     ctx.progress(1, 1)
     checks = [
         Check.at_most("distance to g after T + settle (cm), gains per sample", final_error,
-                      0.01 * span, reported="reaches the goal"),
+                      _GOAL_TOLERANCE_CM, reported="reaches the goal"),
         Check.at_most("max |y - r| with zero weights / |g - s|, gains per sample",
                       lag_per_sample / span, 0.05, reported="follows the moving goal"),
         Check.at_least("xi(0)", float(xi[0]), 1.0 - 1e-12, reported=1.0),

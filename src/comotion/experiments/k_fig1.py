@@ -42,11 +42,11 @@ def trial_count_check(name: str, measured: Mapping[str, int], reported: Mapping[
 class KFig1Params:
     """Parameters of K-fig1; their meaning and source are in the module docstring."""
 
-    learning_rate: float = 0.04
-    bump_p: float = 3.0
-    bump_q: float = -1.5
-    max_trials: int = param(100, ge=1)
-    shown_trials: int = param(5, ge=1)
+    learning_rate: float = param(0.04, ge=0.0, le=10.0, unit="1")
+    bump_p: float = param(3.0, ge=-1000.0, le=1000.0, unit="1")
+    bump_q: float = param(-1.5, ge=-1000.0, le=1000.0, unit="1")
+    max_trials: int = param(100, ge=1, le=10000, unit="trials")
+    shown_trials: int = param(5, ge=1, le=1000, unit="trials")
 
 
 REPORTED: dict[str, Any] = {

@@ -27,10 +27,10 @@ from .k_fig1 import TRIAL_COUNT_FACTOR, trial_count_check
 class KFig2Params:
     """Parameters of K-fig2; their meaning and source are in the module docstring."""
 
-    learning_rate: float = 0.4
-    obstacle_radius: float = 9.0
-    max_trials: int = param(100, ge=1)
-    shown_trials: int = param(3, ge=1)
+    learning_rate: float = param(0.4, ge=0.0, le=10.0, unit="1")
+    obstacle_radius: float = param(9.0, gt=0.0, le=1000.0, unit="cm")
+    max_trials: int = param(100, ge=1, le=10000, unit="trials")
+    shown_trials: int = param(3, ge=1, le=1000, unit="trials")
 
 
 REPORTED: dict[str, Any] = {"weights_stable_after_trials": {"P": 16, "Q": 17},

@@ -25,9 +25,9 @@ from .k_fig1 import TRIAL_COUNT_FACTOR, trial_count_check
 class KFig3Params:
     """Parameters of K-fig3; their meaning and source are in the module docstring."""
 
-    learning_rate: float = 0.2
-    max_trials: int = param(100, ge=1)
-    shown_trials: int = param(4, ge=1)
+    learning_rate: float = param(0.2, ge=0.0, le=10.0, unit="1")
+    max_trials: int = param(100, ge=1, le=10000, unit="trials")
+    shown_trials: int = param(4, ge=1, le=1000, unit="trials")
 
 
 REPORTED: dict[str, Any] = {

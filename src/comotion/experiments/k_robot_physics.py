@@ -43,13 +43,13 @@ OBSTACLE_RADIUS = 4.0
 class KRobotPhysicsParams:
     """Parameters of K-robot-physics; their meaning and source are in the module docstring."""
 
-    trials: int = param(8, ge=1)
-    samples: int = param(1000, ge=1)
-    travel_cm: float = 50.0
-    bump_p: float = 1.0
-    mass: float = 100.0
-    learning_rate: float = 1e-4
-    gamma_vision_p: float = 0.02
+    trials: int = param(8, ge=1, le=1000, unit="trials")
+    samples: int = param(1000, ge=10, le=1000000, unit="samples")
+    travel_cm: float = param(50.0, gt=0.0, le=200.0, unit="cm")
+    bump_p: float = param(1.0, ge=-1000.0, le=1000.0, unit="1")
+    mass: float = param(100.0, gt=0.0, le=10000.0, unit="1")
+    learning_rate: float = param(1e-4, ge=0.0, le=1.0, unit="1")
+    gamma_vision_p: float = param(0.02, ge=0.0, le=10.0, unit="1")
     realtime: bool = False
 
 

@@ -30,17 +30,17 @@ from ._plotting import new_figure
 class KStabParams:
     """Parameters of K-stab; their meaning and source are in the module docstring."""
 
-    alpha: float = 0.75
-    m: float = 1.0
-    k: float = param(0.95, gt=0.0)
-    d: float = 50.0
-    a: float = 40.0
-    goal_x: float = 10.0
-    goal_z: float = 2.0
-    settle_samples: int = param(3000, ge=1)
-    damping_alpha: float = 3.2
-    damping_dt: float = 0.002
-    damping_time: float = 12.0
+    alpha: float = param(0.75, gt=0.0, le=10.0, unit="1/sample")
+    m: float = param(1.0, gt=0.0, le=10000.0, unit="1")
+    k: float = param(0.95, gt=0.0, le=10000.0, unit="1")
+    d: float = param(50.0, ge=0.0, le=10000.0, unit="1")
+    a: float = param(40.0, ge=0.0, le=10000.0, unit="1")
+    goal_x: float = param(10.0, ge=-1000.0, le=1000.0, unit="cm")
+    goal_z: float = param(2.0, ge=-1000.0, le=1000.0, unit="cm")
+    settle_samples: int = param(3000, ge=1, le=1000000, unit="samples")
+    damping_alpha: float = param(3.2, gt=0.0, le=100.0, unit="1/sample")
+    damping_dt: float = param(0.002, gt=0.0, le=1.0, unit="samples")
+    damping_time: float = param(12.0, gt=0.0, le=1000000.0, unit="samples")
 
 
 def pair(alpha: float, beta: float, m: float, k: float, d: float, a: float, *,

@@ -33,14 +33,14 @@ from ._plotting import new_figure
 class KStatsParams:
     """Parameters of K-stats; their meaning and source are in the module docstring."""
 
-    runs: int = param(100, ge=1)
-    learning_rates: list[float] = param([0.05, 0.1, 0.2, 0.4, 0.8])
-    paper_learning_rate: float = 0.2
-    shift_cm: float = 5.0
-    max_trials: int = param(100, ge=1)
-    workers: int = 0
-    seed: int = 2013
-    obstacle_x: list[float] = param([30.0, 195.0])
+    runs: int = param(100, ge=1, le=100000, unit="runs")
+    learning_rates: list[float] = param([0.05, 0.1, 0.2, 0.4, 0.8], ge=0.0, le=10.0, unit="1")
+    paper_learning_rate: float = param(0.2, ge=0.0, le=10.0, unit="1")
+    shift_cm: float = param(5.0, ge=-1000.0, le=1000.0, unit="cm")
+    max_trials: int = param(100, ge=1, le=10000, unit="trials")
+    workers: int = param(0, ge=0, le=256, unit="processes")
+    seed: int = param(2013, ge=0, le=4294967295, unit="1")
+    obstacle_x: list[float] = param([30.0, 195.0], ge=-10000.0, le=10000.0, unit="cm")
 
 
 def stats_run(task: tuple[int, int, Sequence[float], float, int, Sequence[float]]

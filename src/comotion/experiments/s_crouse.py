@@ -32,10 +32,10 @@ from ._params import param
 class SCrouseParams:
     """Parameters of S-crouse: how many random mixtures, of what size, reduced to how many."""
 
-    n_mixtures: int = param(500, ge=1)
-    n_components: int = param(10, ge=2)
-    n_dims: int = param(4, ge=1)
-    target: int = param(5, ge=1)
+    n_mixtures: int = param(500, ge=1, le=100000, unit="mixtures")
+    n_components: int = param(10, ge=2, le=1000, unit="components")
+    n_dims: int = param(4, ge=1, le=100, unit="dimensions")
+    target: int = param(5, ge=1, le=1000, unit="components")
 
 
 PUBLISHED_MEAN_ISE = {"runnalls": 0.0834}  # Crouse et al. 2011 (via a summary), 500 runs

@@ -36,8 +36,8 @@ from ._s_common import ExplorationParams, explore, ground_kitchen, plot_groundin
 class SFig67Params(ExplorationParams):
     """Parameters of S-fig6-7; their meaning and source are in the module docstring."""
 
-    n_trials: int = param(20, ge=1)
-    p_control: float = 0.5
+    n_trials: int = param(20, ge=1, le=10000, unit="trials")
+    p_control: float = param(0.5, ge=0.0, le=1.0, unit="1")
 
 
 def _trial(params: SFig67Params, rng: np.random.Generator, p_home: float,

@@ -27,7 +27,7 @@ from ._s_common import ExplorationParams, explore, ground_kitchen
 class SPlanParams(ExplorationParams):
     """Parameters of S-plan; their meaning and source are in the module docstring."""
 
-    n_trials: int = param(10, ge=1)
+    n_trials: int = param(10, ge=1, le=10000, unit="trials")
     goal_object: str = "milk"
 
 

@@ -28,10 +28,10 @@ from ._params import param
 class STable2Params:
     """Parameters of S-table2; their meaning and source are in the module docstring."""
 
-    n_lines: int = param(300000, ge=1)
-    n_pool: int = param(6000, ge=1)
-    n_files: int = param(3, ge=1)
-    n_workers: int = param(1, ge=1)
+    n_lines: int = param(300000, ge=1, le=100000000, unit="lines")
+    n_pool: int = param(6000, ge=1, le=10000000, unit="lines")
+    n_files: int = param(3, ge=1, le=1000, unit="files")
+    n_workers: int = param(1, ge=1, le=256, unit="processes")
 
 
 def table_ii() -> dict[str, list[tuple[str, float]]]:

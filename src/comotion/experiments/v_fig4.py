@@ -24,9 +24,9 @@ from ._plotting import new_figure
 class VFig4Params:
     """Parameters of V-fig4; their meaning and source are in the module docstring."""
 
-    acuities_mm: list[float] = param([10.0, 30.0])
-    sigma_max_mm: float = param(100.0, ge=0.0)
-    n_sigma: int = param(400, ge=1)
+    acuities_mm: list[float] = param([10.0, 30.0], gt=0.0, le=1000.0, unit="mm")
+    sigma_max_mm: float = param(100.0, gt=0.0, le=10000.0, unit="mm")
+    n_sigma: int = param(400, ge=2, le=1000000, unit="samples")
 
 
 @register("V-fig4", title="Saliency against uncertainty for two task acuities",

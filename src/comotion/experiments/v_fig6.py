@@ -17,6 +17,7 @@ import numpy as np
 
 from ..sim.gaze_scene import ENTITY_LABELS, PouringTrial, run_pouring_trial
 from . import Check, ExperimentResult, RunContext, register
+from ._params import param
 from ._plotting import new_figure
 
 
@@ -24,8 +25,8 @@ from ._plotting import new_figure
 class VFig6Params:
     """Parameters of V-fig6; their meaning and source are in the module docstring."""
 
-    acuity_mm: float = 5.0
-    seed: int = 6
+    acuity_mm: float = param(5.0, gt=0.0, le=1000.0, unit="mm")
+    seed: int = param(6, ge=0, le=4294967295, unit="1")
 
 
 TASK_DURATION_S = 7.0  # the paper's pouring trial, s

@@ -32,11 +32,12 @@ from ._plotting import new_figure
 class VFig78Params:
     """Parameters of V-fig7 and V-fig8; their meaning and source are in the module docstring."""
 
-    acuities_mm: list[float] = param([5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0])
-    trials: int = param(10, ge=1)
+    acuities_mm: list[float] = param(
+        [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0], gt=0.0, le=1000.0, unit="mm")
+    trials: int = param(10, ge=1, le=10000, unit="trials")
     baseline: bool = True
-    seed: int = 2013
-    workers: int = 0
+    seed: int = param(2013, ge=0, le=4294967295, unit="1")
+    workers: int = param(0, ge=0, le=256, unit="processes")
 QUICK = replace(VFig78Params(), acuities_mm=[5.0, 40.0], trials=3, workers=1)
 
 

@@ -61,12 +61,12 @@ MOVED_EPISODE = 2  # the person always moves the milk in this episode (1-based)
 class XKitchenParams:
     """Parameters of X-kitchen (the episodes' own parameters are :class:`KitchenConfig`'s)."""
 
-    episodes: int = param(20, ge=3)
-    ablation_episodes: int = param(10, ge=2)
-    hebbian_episodes: int = param(20, ge=2)
-    acuity: float = param(0.005, gt=0.0)
-    move_probability: float = param(0.25, ge=0.0, le=1.0)
-    carry_s: float = param(3.0, gt=0.0)
+    episodes: int = param(20, ge=3, le=10000, unit="episodes")
+    ablation_episodes: int = param(10, ge=2, le=10000, unit="episodes")
+    hebbian_episodes: int = param(20, ge=2, le=10000, unit="episodes")
+    acuity: float = param(0.005, gt=0.0, le=1.0, unit="m")
+    move_probability: float = param(0.25, ge=0.0, le=1.0, unit="1")
+    carry_s: float = param(3.0, gt=0.0, le=600.0, unit="s")
     video: bool = True
 
 
