@@ -156,8 +156,8 @@ def test_nested_optional_and_non_string_overrides_are_typed():
 
 
 @pytest.mark.parametrize(("overrides", "message"), [
-    ({"gain": "inf"}, "parameter gain of toy must be > 0 and <= 1 and finite, got inf"),
-    ({"gain": "0"}, "parameter gain of toy must be > 0 and <= 1 and finite, got 0.0"),
+    ({"gain": "inf"}, "parameter gain of toy must be > 0 and <= 1, got inf"),
+    ({"gain": "0"}, "parameter gain of toy must be > 0 and <= 1, got 0.0"),
     ({"count": "0"}, "parameter count of toy must be >= 1 and finite, got 0"),
     ({"free": "-inf"}, "parameter free of toy must be finite, got -inf"),
     ({"values": "[1, 1e999]"}, "parameter values of toy must be finite, got inf"),
@@ -170,11 +170,11 @@ def test_values_outside_a_bound_are_refused_naming_the_param_and_bound(overrides
 
 
 def test_experiment_bounds_refuse_inf_and_negative_noise_before_anything_runs(tmp_path):
-    with pytest.raises(InvalidInputError, match="^parameter k of G-fig12-13 must be > 0 and finite,"
-                       " got inf$"):
+    with pytest.raises(InvalidInputError, match="^parameter k of G-fig12-13 must be > 0 and "
+                       "<= 100000 N/m, got inf$"):
         run_experiments(["G-fig12-13", "G-fig7"], overrides={"k": "inf"}, out_dir=tmp_path)
     with pytest.raises(InvalidInputError, match="^parameter noise of G-fig7 must be >= 0 and"
-                       " finite, got -1.0$"):
+                       " <= 0.1 m, got -1.0$"):
         get_experiment("G-fig7").resolve_params({"noise": "-1"})
     assert not list(tmp_path.iterdir())
 
