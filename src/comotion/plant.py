@@ -363,7 +363,7 @@ def _check_refused(name: str, plant: Any, label: str, command: NDArray[np.float6
         plant.step(command)
     except ValueError:
         return
-    except Exception as error:  # noqa: BLE001 - the contract names the kind it expects
+    except Exception as error:
         _fail(name, f"step refused a {label} with {type(error).__name__}, not a ValueError "
                     f"(such as comotion.InvalidInputError): {error}")
     _fail(name, f"step accepted a {label}: {command.tolist()}")
@@ -372,7 +372,7 @@ def _check_refused(name: str, plant: Any, label: str, command: NDArray[np.float6
 def _call(name: str, label: str, method: Any, argument: NDArray[np.float64]) -> Any:
     try:
         return method(argument.copy())
-    except Exception as error:  # noqa: BLE001 - any failure is a violation, named
+    except Exception as error:
         _fail(name, f"{label} raised {type(error).__name__}: {error}")
 
 

@@ -42,8 +42,8 @@ def test_every_numeric_parameter_has_two_bounds_and_a_unit(experiment_id: str) -
     loose = []
     for f in _numeric_fields(params):
         bounds = f.metadata.get("bounds")
-        if (bounds is None or bounds.ge is None and bounds.gt is None
-                or bounds.le is None and bounds.lt is None or not bounds.unit):
+        if (bounds is None or (bounds.ge is None and bounds.gt is None)
+                or (bounds.le is None and bounds.lt is None) or not bounds.unit):
             loose.append(f.name)
     assert loose == []
 

@@ -17,7 +17,7 @@ from _robot_helpers import Forwarding
 from comotion import InvalidInputError
 from comotion.coupling import PoseSpring
 from comotion.plant import BoundedPlant, PosePlant
-from comotion.robot import RobotServer, SafePlant, SafetyLimits, UdpPlant
+from comotion.robot import RobotServer, SafePlant, UdpPlant
 from comotion.sim import Measurement, PlantContractError, check_plant
 from comotion.sim.ideal import IdealPlant, IdealPosePlant
 from comotion.sim.mujoco import MujocoPlant

@@ -9,13 +9,11 @@ the old code by behaviour, not by an import.)
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from _robot_helpers import Forwarding
 
 from comotion import InvalidInputError
 from comotion.robot import RobotServer, SafePlant, SafetyLimits
-
 from comotion.sim.mujoco import MujocoPlant
 
 NO_BOX = ("plant Forwarding declares no workspace, so no wall would be braked for: give "

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from _scene_helpers import TINY_URDF
 from comotion import ConvergenceError, FileFormatError, InvalidInputError
 from comotion.sim.mujoco import SCENES, MujocoPlant, load_scene
 
@@ -153,17 +154,6 @@ def test_an_oversized_scene_file_is_refused(tmp_path: Path,
         f"scene file '{scene}' has {size} bytes, more than the 100 bytes allowed")
 
 
-TINY_URDF = """<robot name="tiny">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0"
-      iyz="0"/></inertial>
-    <collision><geometry><mesh filename="{mesh}"/></geometry></collision>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-</robot>
-"""
 
 
 @pytest.mark.parametrize("rest", ["/" + "etc/passwd", "../" * 20 + "etc/passwd",

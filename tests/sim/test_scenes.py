@@ -14,6 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from _scene_helpers import TINY_URDF
 from comotion import FileFormatError, InvalidInputError, UnknownNameError
 from comotion.cli import main
 from comotion.sim.mujoco import (
@@ -210,17 +211,6 @@ home = [0.5, 0.0, 1.0]
 {extra}"""
 
 
-TINY_URDF = """<robot name="tiny">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0"
-      iyz="0"/></inertial>
-    <collision><geometry><mesh filename="{mesh}"/></geometry></collision>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-</robot>
-"""
 
 
 def _error(exc: type[Exception], scene: Path, package_paths: tuple = ()) -> str:

@@ -22,7 +22,6 @@ from ._g_common import contact_learner
 from ._params import param
 from ._plotting import new_figure
 
-
 # Tracking holds within 5 % of the desired force, and never more loosely than 0.75 N (5 % of the
 # paper's 15 N), whatever force is asked for.
 _MAX_TRACKING_ERROR_N = 0.75

@@ -19,7 +19,6 @@ from . import Check, ExperimentResult, RunContext, register
 from ._params import param
 from ._plotting import new_figure
 
-
 # "Reaches the goal": within 1 mm, fixed, so that no start or goal makes the check vacuous (a
 # tolerance of 1 % of |g - s| grew with the input: 1e306 cm for a start of 1e308 cm).
 _GOAL_TOLERANCE_CM = 0.1

@@ -31,9 +31,9 @@ Every stop the server makes on its own (watchdog, lost stream, refused command, 
 within ``limits.max_acceleration``; only a force stop uses ``limits.emergency_deceleration``.
 The filter keeps targets inside the plant's ``workspace`` box (as
 :class:`~comotion.sim.mujoco.MujocoPlant` declares one); a plant that declares none is refused
-unless the server is told ``workspace=(low, high)`` or ``workspace=None``; a plant that refuses a target without stating
-why is braked for, and if it refuses the braking target too, the arms stop at the last accepted
-target (counted as ``emergency_holds``).
+unless the server is told ``workspace=(low, high)`` or ``workspace=None``. A plant that refuses
+a target without stating why is braked for, and if it refuses the braking target too, the arms
+stop at the last accepted target (counted as ``emergency_holds``).
 
 Protocol versions (``versions``, by default every version of :data:`SUPPORTED_VERSIONS`): the
 RESET's version byte is the session's. A version-1 session is served exactly as before version 2

@@ -6,7 +6,7 @@
 plant (your driver) against the contract. All of them are defined in :mod:`comotion.plant`.
 """
 
-from ._plant import (
+from ..plant import (
     BoundedPlant,
     Measurement,
     Plant,

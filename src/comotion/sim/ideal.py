@@ -31,8 +31,8 @@ from ..coupling import ObstacleAvoidance, PoseSpring, VirtualSpring, VirtualWall
 from ..coupling.kernels import LinkSlot, Source, ideal_measure
 from ..dmp import check_pose
 from ..dmp import kernels as DK
+from ..plant import Measurement
 from ..validation import check_array, check_int, check_number
-from ._plant import Measurement
 
 __all__ = ["IdealPlant", "IdealPosePlant", "LeaderDrift", "ObstacleAvoidance", "Offset",
            "PoseSpring", "VirtualSpring", "VirtualWall"]

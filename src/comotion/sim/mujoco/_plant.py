@@ -11,8 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..._errors import ConvergenceError, InvalidInputError
+from ...plant import Measurement
 from ...validation import check_array, check_int, check_positive
-from .._plant import Measurement
 from ._compose import compose
 from ._control import ArmHandles, ImpedanceGains, control_all_arms, orientation_error, solve_ik
 from ._person import PersonImpedance
