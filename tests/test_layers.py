@@ -5,7 +5,8 @@ Every module under ``src/comotion`` is parsed (nothing is imported), its imports
 three rules are checked:
 
 (a) no cycle between subpackages, and the base layer (``comotion``, ``comotion._errors``,
-    ``comotion._fileio``, ``comotion.validation``, ``comotion.io``) imports no subpackage;
+    ``comotion._fileio``, ``comotion._versions``, ``comotion.validation``, ``comotion.io``)
+    imports no subpackage;
 (b) no module imports a ``_private`` module or name of another subpackage, whether by
     ``from pkg import _name``, ``import pkg._mod`` or ``pkg._name`` on an imported package;
 (c) the science subpackages import none of the application layers and their libraries.
@@ -28,7 +29,7 @@ from hypothesis import strategies as st
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "comotion"
-BASE_LAYER = frozenset({"", "_errors", "_fileio", "validation", "io"})
+BASE_LAYER = frozenset({"", "_errors", "_fileio", "_versions", "validation", "io"})
 UNIT_ALIASES = {"cli": "_cli"}
 SCIENCE = frozenset({"dmp", "coupling", "interaction", "analysis", "spatial", "gaze"})
 SCIENCE_FORBIDDEN = (
