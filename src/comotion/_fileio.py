@@ -4,7 +4,7 @@ A save keeps what a plain ``open(path, "w")`` keeps: an existing file's permissi
 file gets ``0o666 & ~umask``), and a symlink stays a link (the file it points to is replaced).
 Temporary files are named ``.<name>.<pid>-<random>.comotion-tmp``; one left by a save that was
 killed (its process is gone) is removed by the next save of the same file. Errors name the
-caller's path, never the temporary one.
+caller's path, never the temporary one. :func:`atomic_open` streams large content into such a temporary file.
 """
 
 from __future__ import annotations
@@ -14,9 +14,12 @@ import os
 import re
 import secrets
 import stat
+from collections.abc import Iterator
 from pathlib import Path
+from typing import BinaryIO
 
-__all__ = ["TEMP_SUFFIX", "atomic_write_bytes", "atomic_write_text"]
+__all__ = ["TEMP_SUFFIX", "atomic_open", "atomic_write_bytes", "atomic_write_text",
+           "named_os_error"]
 
 TEMP_SUFFIX = ".comotion-tmp"
 
@@ -27,12 +30,9 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     Returns ``path`` as a :class:`~pathlib.Path`. Raises the :class:`OSError` of the failing
     step, with ``path`` as its file name.
     """
-    target = Path(path)
-    try:
-        _write(Path(os.path.realpath(target)), data)
-    except OSError as error:
-        raise type(error)(error.errno, error.strerror, str(target)) from None
-    return target
+    with atomic_open(path) as handle:
+        handle.write(data)
+    return Path(path)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
@@ -40,25 +40,44 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def _write(real: Path, data: bytes) -> None:
-    folder = real.parent
-    folder.mkdir(parents=True, exist_ok=True)
-    mode = _mode_for(real)
-    _remove_stale_temps(real)
-    tmp = folder / f".{real.name}.{os.getpid()}-{secrets.token_hex(4)}{TEMP_SUFFIX}"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+def named_os_error(error: OSError, path: str | os.PathLike[str]) -> OSError:
+    """``error`` (same type, errno and text) with ``path`` as its file name."""
+    return type(error)(error.errno, error.strerror or str(error), str(path))
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary handle on a temporary file that replaces ``path`` when the block ends.
+
+    Content too large to build in memory is streamed into the handle; nothing appears at
+    ``path`` until the block ends without an exception (then fsync, rename, fsync of the
+    folder), and the temporary file is removed when it raises. Every :class:`OSError`, of the
+    block's writes too, names ``path``.
+    """
+    target = Path(path)
+    real = Path(os.path.realpath(target))
+    try:
+        real.parent.mkdir(parents=True, exist_ok=True)
+        mode = _mode_for(real)
+        _remove_stale_temps(real)
+        tmp = real.parent / f".{real.name}.{os.getpid()}-{secrets.token_hex(4)}{TEMP_SUFFIX}"
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except OSError as error:
+        raise named_os_error(error, target) from None
     try:
         with os.fdopen(fd, "wb") as handle:
             os.fchmod(handle.fileno(), mode)
-            handle.write(data)
+            yield handle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, real)
-    except BaseException:
+        _fsync_folder(real.parent)
+    except BaseException as error:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(error, OSError):
+            raise named_os_error(error, target) from None
         raise
-    _fsync_folder(folder)
 
 
 def _mode_for(real: Path) -> int:

@@ -4,7 +4,8 @@ Load a demonstration (:func:`load_csv`, :func:`load_npz`, :func:`load_bag`,
 :func:`load_bag_pair`, or :func:`load_demonstration` by file type), prepare it
 (:func:`resample`, :func:`smooth`, :func:`trim`) and hand ``(demo.T, demo.Y)`` to
 :meth:`comotion.dmp.DMP.imitate` (or use :func:`imitate_demonstration`). Export a run
-(channel name -> ``(T, values, kind)``) with :func:`write_run_mcap` or :func:`write_run_csv`;
+(channel name -> ``(T, values, kind)``) with :func:`write_run_mcap` or :func:`write_run_csv` (or stream it with
+:class:`McapRunWriter`; :func:`verify_mcap` checks an MCAP file's CRCs);
 :func:`rollout_run`, :func:`epochs_run`, :func:`trial_run` and :func:`loop_run` build runs from a
 DMP rollout, ILC epochs, a K trial and the robot loop's log.
 """
@@ -28,6 +29,7 @@ from ._export import (
     write_run_csv,
     write_run_mcap,
 )
+from ._mcap import McapRunWriter, verify_mcap
 from ._runs import loop_run, trial_run
 from ._skill import imitate_demonstration, load_demonstration
 from ._tables import UNITS, load_csv, load_npz, to_si
@@ -36,6 +38,7 @@ __all__ = [
     "CHANNEL_KINDS",
     "MESSAGE_OF_KIND",
     "MESSAGE_TYPES",
+    "McapRunWriter",
     "SMOOTHING_METHODS",
     "UNITS",
     "Demonstration",
@@ -56,6 +59,7 @@ __all__ = [
     "to_si",
     "trial_run",
     "trim",
+    "verify_mcap",
     "write_run_csv",
     "write_run_mcap",
 ]

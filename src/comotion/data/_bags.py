@@ -26,6 +26,7 @@ from ._demonstration import (
     interpolate,
     normalized_quaternions,
 )
+from ._mcap import verify_mcap
 
 __all__ = ["MESSAGE_TYPES", "load_bag", "load_bag_pair"]
 
@@ -95,6 +96,9 @@ def _open_reader(path: Path) -> Any:
 
     if not path.exists():
         raise FileFormatError(f"bag {path} does not exist")
+    for part in sorted(path.glob("*.mcap")) if path.is_dir() else [path]:
+        if part.suffix.lower() == ".mcap":
+            verify_mcap(part)  # rosbags checks chunk CRCs only, and only when they are read
     try:
         reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
         reader.open()

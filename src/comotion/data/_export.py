@@ -15,17 +15,16 @@ kind       message                    values
                                       channel); the time is the MCAP log time
 =========  =========================  ===============================================
 
-The MCAP file is written by rosbags' ROS 2 writer (MCAP storage, CDR messages with their
-``ros2msg`` schemas from the ROS 2 Humble type store), the library that also reads every bag
-format here, into a temporary bag folder; the ``.mcap`` file is then moved into place
-atomically.
+The MCAP file is written by :class:`comotion.data.McapRunWriter` (the ``mcap`` library's
+writer; CDR messages with their ``ros2msg`` schemas from rosbags' ROS 2 Humble type store,
+chunk, data and summary CRCs) into a temporary file beside the target, which then replaces it
+atomically (:func:`comotion._fileio.atomic_open`).
 """
 
 from __future__ import annotations
 
 import os
 import re
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -34,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._errors import InvalidInputError
-from .._fileio import atomic_write_bytes, atomic_write_text
+from .._fileio import atomic_open, atomic_write_text
 from ..validation import check_array, check_choice, check_trajectory
 from ._demonstration import normalized_quaternions
 
@@ -147,30 +146,14 @@ def write_run_mcap(path: str | os.PathLike[str], run: Run, *, start_ns: int = 0,
     Path
         The file written.
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    from ._mcap import McapRunWriter
 
     channels = _checked_run(run)
-    if isinstance(start_ns, bool) or not isinstance(start_ns, int) or start_ns < 0:
-        raise InvalidInputError(f"start_ns must be an integer >= 0, got {start_ns!r}")
-    typestore = get_typestore(Stores.ROS2_HUMBLE)
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=target.parent, prefix=f".{target.name}.") as tmp:
-        bag = Path(tmp) / "run"
-        with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-            messages = []
-            for name, (T, values, kind) in channels.items():
-                msgtype = MESSAGE_OF_KIND[kind]
-                connection = writer.add_connection(f"/{name}", msgtype, typestore=typestore)
-                stamps = start_ns + np.round(T * 1e9).astype(np.int64)
-                messages += [(int(s), i, connection, msgtype, kind, name, row)
-                             for i, (s, row) in enumerate(zip(stamps, values, strict=True))]
-            messages.sort(key=lambda m: m[0])
-            for stamp, _, connection, msgtype, kind, name, row in messages:
-                message = _message(typestore.types, kind, name, stamp, row, frame_id)
-                writer.write(connection, stamp, typestore.serialize_cdr(message, msgtype))
-        return atomic_write_bytes(target, (bag / "run.mcap").read_bytes())
+    with atomic_open(path) as handle:
+        writer = McapRunWriter(handle, start_ns=start_ns, frame_id=frame_id, name=str(path))
+        writer.write(channels)
+        writer.close()
+    return Path(path)
 
 
 def write_run_csv(path: str | os.PathLike[str], run: Run) -> Path:
