@@ -32,10 +32,19 @@ from ._export import (
 from ._mcap import McapRunWriter, verify_mcap
 from ._runs import loop_run, trial_run
 from ._skill import imitate_demonstration, load_demonstration
-from ._tables import UNITS, load_csv, load_npz, to_si
+from ._tables import (
+    MAX_DEMONSTRATION_BYTES,
+    MAX_DEMONSTRATION_ROWS,
+    UNITS,
+    load_csv,
+    load_npz,
+    to_si,
+)
 
 __all__ = [
     "CHANNEL_KINDS",
+    "MAX_DEMONSTRATION_BYTES",
+    "MAX_DEMONSTRATION_ROWS",
     "MESSAGE_OF_KIND",
     "MESSAGE_TYPES",
     "McapRunWriter",

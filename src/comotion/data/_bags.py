@@ -98,7 +98,10 @@ def _open_reader(path: Path) -> Any:
         raise FileFormatError(f"bag {path} does not exist")
     for part in sorted(path.glob("*.mcap")) if path.is_dir() else [path]:
         if part.suffix.lower() == ".mcap":
-            verify_mcap(part)  # rosbags checks chunk CRCs only, and only when they are read
+            try:
+                verify_mcap(part)  # rosbags checks chunk CRCs only, and only when it reads them
+            except FileFormatError as error:
+                raise FileFormatError(f"cannot read bag {path}: {error}") from None
     try:
         reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
         reader.open()

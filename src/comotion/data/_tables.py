@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 import os
 import re
+import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -14,7 +16,13 @@ import numpy as np
 from .._errors import FileFormatError, UnknownNameError
 from ._demonstration import Demonstration
 
-__all__ = ["UNITS", "load_csv", "load_npz", "to_si"]
+__all__ = ["MAX_DEMONSTRATION_BYTES", "MAX_DEMONSTRATION_ROWS", "UNITS", "load_csv", "load_npz",
+           "to_si"]
+
+MAX_DEMONSTRATION_ROWS = 1_000_000
+"""Most samples of a CSV demonstration (83 min at 200 Hz); a longer file is refused."""
+MAX_DEMONSTRATION_BYTES = 256 * 1024**2
+"""Largest CSV file, and largest uncompressed content of an NPZ file, read as a demonstration."""
 
 # unit as written -> (SI unit, factor to SI)
 UNITS: dict[str, tuple[str, float]] = {
@@ -84,8 +92,13 @@ def load_csv(
     """
     path = Path(path)
     try:
+        _check_size(path, "CSV", path.stat().st_size)
         with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
+            rows = list(itertools.islice(csv.reader(handle), MAX_DEMONSTRATION_ROWS + 2))
+        if len(rows) > MAX_DEMONSTRATION_ROWS + 1:
+            raise FileFormatError(
+                f"CSV file {path} has more than {MAX_DEMONSTRATION_ROWS} rows of data, the most a"
+                " demonstration may have (resample or cut it first)")
     except FileNotFoundError:
         raise FileFormatError(f"CSV file {path} does not exist") from None
     except (OSError, UnicodeDecodeError, csv.Error) as error:
@@ -139,6 +152,18 @@ def _numeric_rows(rows: list[list[str]], index: list[int], names: list[str],
     return data
 
 
+def _check_size(path: Path, kind: str, size: int) -> None:
+    if size > MAX_DEMONSTRATION_BYTES:
+        raise FileFormatError(
+            f"{kind} file {path} holds {size} bytes, more than the {MAX_DEMONSTRATION_BYTES} a"
+            " demonstration may have (resample or cut it first)")
+
+
+def _describe(error: BaseException) -> str:
+    text = " ".join(str(error).split())
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
 def _check_clock(T: np.ndarray, path: Path) -> None:
     steps = np.diff(T)
     bad = np.flatnonzero(steps <= 0.0)
@@ -160,12 +185,18 @@ def load_npz(path: str | os.PathLike[str], *, columns: Sequence[str] | None = No
     """
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as archive:
+        archive = np.load(path, allow_pickle=False)
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise FileFormatError(f"NPZ file {path} is a single array, not an NPZ archive")
+        with archive:
+            _check_size(path, "NPZ", sum(i.file_size for i in archive.zip.infolist()))
             arrays = {k: archive[k] for k in archive.files}
     except FileNotFoundError:
         raise FileFormatError(f"NPZ file {path} does not exist") from None
-    except (OSError, ValueError) as error:
-        raise FileFormatError(f"cannot read NPZ file {path}: {error}") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile) as error:
+        if isinstance(error, FileFormatError):
+            raise
+        raise FileFormatError(f"cannot read NPZ file {path}: {_describe(error)}") from None
     missing = [k for k in ("T", "Y") if k not in arrays]
     if missing:
         raise FileFormatError(

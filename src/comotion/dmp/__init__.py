@@ -16,11 +16,17 @@ into the fewest sub-steps that stay ``STABILITY_MARGIN`` below :func:`stable_ste
 derivation is in that function's module), recomputed when ``dt_`` or ``execution_time_``
 change; an explicit ``int_dt`` at or above the bound is refused, and so is
 ``dt >= execution_time``.
+
+A rollout has at most ``MAX_STEPS`` (10^6) control periods and ``MAX_INTEGRATION_STEPS``
+(10^8) integration sub-steps: ``execution_time / dt`` (and ``run_t / dt``) beyond them is
+refused with one error by the constructor, ``from_dict``, ``configure``, ``imitate``, the
+``dt_`` setter and ``open_loop``, before anything is allocated.
 """
 
 from . import kernels
 from ._basis import exponential_phase_basis, fit_weights, normalized_rbf
 from ._cartesian import CartesianDMP, check_pose
+from ._common import MAX_INTEGRATION_STEPS, MAX_STEPS
 from ._coupling import CouplingTerm
 from ._dmp import DMP
 from ._stability import INTEGRATORS, STABILITY_MARGIN, plan_sub_steps, stable_step_bound
@@ -29,6 +35,8 @@ from ._time_dmp import TimeDMP, sigmoid_phase
 __all__ = [
     "DMP",
     "INTEGRATORS",
+    "MAX_INTEGRATION_STEPS",
+    "MAX_STEPS",
     "STABILITY_MARGIN",
     "CartesianDMP",
     "CouplingTerm",

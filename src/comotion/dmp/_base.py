@@ -29,7 +29,7 @@ from ..validation import (
 )
 from . import kernels as K
 from ._basis import exponential_phase_basis, fit_weights, normalized_rbf
-from ._common import check_run_steps
+from ._common import check_run_steps, check_step_count
 from ._coupling import CouplingTerm
 from ._stability import INTEGRATORS, plan_sub_steps, stable_step_bound
 
@@ -244,8 +244,10 @@ class PhaseDMPBase(DMPBase):
 
     def _plan_sub_steps(self, dt: float, execution_time: float) -> int:
         what = f"{self.integrator!r} at alpha_z={self.alpha_z:g}, beta_z={self.beta_z:g}"
-        return plan_sub_steps(dt, self.int_dt, execution_time,
-                              self.stable_step_bound(execution_time), what)
+        n_sub = plan_sub_steps(dt, self.int_dt, execution_time,
+                               self.stable_step_bound(execution_time), what)
+        check_step_count("execution_time", execution_time, dt, n_sub)
+        return n_sub
 
     def _demonstration_timing(self, T: NDArray[np.float64]) -> tuple[float, int]:
         """The execution time ``T[-1] - T[0]`` (s) of a demonstration sampled at times ``T``
@@ -360,7 +362,7 @@ class PhaseDMPBase(DMPBase):
         Y : ndarray, shape (n_steps + 1, n_dims)
             Positions, m (a CartesianDMP's: poses (x, y, z, qw, qx, qy, qz)).
         """
-        n_steps = check_run_steps(run_t, self.execution_time_, self.dt_)
+        n_steps = check_run_steps(run_t, self.execution_time_, self.dt_, self.n_sub_steps)
         self.reset()
         T = np.arange(n_steps + 1) * self.dt_
         if coupling_term is None:

@@ -12,8 +12,11 @@ from ..validation import check_number
 from . import kernels as K
 
 __all__ = [
+    "MAX_INTEGRATION_STEPS",
+    "MAX_STEPS",
     "OK",
     "check_run_steps",
+    "check_step_count",
     "check_state_vectors",
     "check_step_status",
 ]
@@ -23,12 +26,36 @@ OK = K.Status.OK.value
 DIVERGED = K.Status.STATE_DIVERGED.value
 
 
-def check_run_steps(run_t: Any, execution_time: float, dt: float) -> int:
+MAX_STEPS = 1_000_000
+"""Most control periods of one rollout (``execution_time / dt``, or ``run_t / dt``): 83 min at
+200 Hz, whose positions and velocities take 112 MB for 7 DOFs."""
+MAX_INTEGRATION_STEPS = 100_000_000
+"""Most integration sub-steps of one rollout (periods times sub-steps per period)."""
+
+
+def check_step_count(what: str, duration: float, dt: float, n_sub: int) -> int:
+    """The control periods of ``duration`` s at ``dt`` s, refused beyond :data:`MAX_STEPS` (or
+    :data:`MAX_INTEGRATION_STEPS` with ``n_sub`` sub-steps each) before anything is
+    allocated; ``what`` names the duration in the error."""
+    n_steps = round(duration / dt)
+    if n_steps > MAX_STEPS:
+        raise InvalidInputError(
+            f"{what} / dt must be at most {MAX_STEPS} control periods, got {what}="
+            f"{duration:g} s at dt={dt:g} s ({n_steps:.3g} periods)")
+    if n_steps * n_sub > MAX_INTEGRATION_STEPS:
+        raise InvalidInputError(
+            f"{what} / dt times the sub-steps per period must be at most "
+            f"{MAX_INTEGRATION_STEPS} integration steps, got {n_steps} periods of {n_sub} "
+            f"sub-steps ({what}={duration:g} s, dt={dt:g} s)")
+    return int(n_steps)
+
+
+def check_run_steps(run_t: Any, execution_time: float, dt: float, n_sub: int) -> int:
     """Control periods of an open-loop rollout of ``run_t`` s (default ``execution_time``)."""
     run_t = execution_time if run_t is None else check_number(
         "run_t", run_t, minimum=0.0, exclusive_minimum=True
     )
-    n_steps = int(round(run_t / dt))
+    n_steps = check_step_count("run_t", run_t, dt, n_sub)
     if n_steps < 1:
         raise InvalidInputError(
             f"run_t must be at least half the control period dt_={dt:g} s, got {run_t:g} s"

@@ -10,7 +10,7 @@ from ..validation import check_array, check_int, check_number, check_positive, c
 from . import kernels as K
 from ._base import DMPBase, check_execution_time
 from ._basis import fit_weights
-from ._common import check_run_steps, check_state_vectors, check_step_status
+from ._common import check_run_steps, check_step_count, check_state_vectors, check_step_status
 from ._coupling import CouplingTerm
 from ._stability import plan_sub_steps, stable_step_bound
 
@@ -142,7 +142,9 @@ class TimeDMP(DMPBase):
     def _plan_sub_steps(self, dt: float, execution_time: float) -> int:
         # no dt < execution_time check: the execution time is only the moving goal's ramp
         what = f"semi-implicit Euler at alpha={self.alpha:g}, beta={self.beta:g}"
-        return plan_sub_steps(dt, self.int_dt, None, self.stable_step_bound(), what)
+        n_sub = plan_sub_steps(dt, self.int_dt, None, self.stable_step_bound(), what)
+        check_step_count("execution_time", execution_time, dt, n_sub)
+        return n_sub
 
     @property
     def goal_path(self) -> NDArray[np.float64]:
@@ -175,6 +177,8 @@ class TimeDMP(DMPBase):
         new_start = None if start_y is None else check_array("start_y", start_y, shape=n)
         new_goal = None if goal_y is None else check_array("goal_y", goal_y, shape=n)
         new_time = None if execution_time is None else check_execution_time(execution_time)
+        if new_time is not None:
+            check_step_count("execution_time", new_time, self.dt_, self.n_sub_steps)
         if new_start is not None:
             self.start_y = new_start.copy()
         if new_goal is not None:
@@ -267,7 +271,7 @@ class TimeDMP(DMPBase):
 
     def rollout(self, run_t: float | None = None) -> tuple[NDArray[np.float64], ...]:
         """Like :meth:`open_loop` but also returns velocities and the moving goal: T, Y, YD, R."""
-        n_steps = check_run_steps(run_t, self.execution_time_, self.dt_)
+        n_steps = check_run_steps(run_t, self.execution_time_, self.dt_, self.n_sub_steps)
         self.reset()
         Y = np.empty((n_steps + 1, self.n_dims))
         YD = np.empty_like(Y)
