@@ -40,7 +40,8 @@ def serve(
     as_json: Annotated[bool, typer.Option("--json", help="Print the final stats as JSON.")] = False,
     package_path: Annotated[list[Path] | None, _PACKAGE_PATH] = None,
     record: Annotated[Path | None, typer.Option(
-        "--record", help="Record every control period to this .mcap file (written on stop).")
+        "--record", help="Record every control period to this .mcap file (streamed while "
+        "serving: a crash loses at most the last second).")
     ] = None,
 ) -> None:
     """Start the robot server for a scene on a UDP port; SIGTERM stops it like Ctrl-C."""
