@@ -16,18 +16,31 @@ into the fewest sub-steps that stay ``STABILITY_MARGIN`` below :func:`stable_ste
 derivation is in that function's module), recomputed when ``dt_`` or ``execution_time_``
 change; an explicit ``int_dt`` at or above the bound is refused, and so is
 ``dt >= execution_time``.
+
+A skill moved to a new start and goal: ``configure`` keeps the forcing term as learned (G1's
+form, the reproductions' default); :func:`retarget` scales it per DOF as Ijspeert et al. (2013)
+do, so the movement keeps its shape, and :func:`transform` moves a whole skill into another
+frame. ``imitate(..., end_at_goal=True)`` fits the weights so that the rollout ends on the goal
+at the execution time, for the demonstration's start and goal and (by linearity) any other.
 """
 
 from . import kernels
-from ._basis import exponential_phase_basis, fit_weights, normalized_rbf
+from ._basis import (
+    exponential_phase_basis,
+    fit_weights,
+    fit_weights_ending_at,
+    normalized_rbf,
+)
 from ._cartesian import CartesianDMP, check_pose
 from ._coupling import CouplingTerm
 from ._dmp import DMP
+from ._retarget import FORCING_SCALINGS, forcing_scales, retarget, transform
 from ._stability import INTEGRATORS, STABILITY_MARGIN, plan_sub_steps, stable_step_bound
 from ._time_dmp import TimeDMP, sigmoid_phase
 
 __all__ = [
     "DMP",
+    "FORCING_SCALINGS",
     "INTEGRATORS",
     "STABILITY_MARGIN",
     "CartesianDMP",
@@ -36,9 +49,13 @@ __all__ = [
     "check_pose",
     "exponential_phase_basis",
     "fit_weights",
+    "fit_weights_ending_at",
+    "forcing_scales",
     "kernels",
     "normalized_rbf",
     "plan_sub_steps",
+    "retarget",
     "sigmoid_phase",
     "stable_step_bound",
+    "transform",
 ]

@@ -28,8 +28,8 @@ from ..validation import (
     check_state,
 )
 from . import kernels as K
-from ._basis import exponential_phase_basis, fit_weights, normalized_rbf
-from ._common import check_run_steps
+from ._basis import exponential_phase_basis, fit_weights, fit_weights_ending_at, normalized_rbf
+from ._common import check_run_steps, check_step_status
 from ._coupling import CouplingTerm
 from ._stability import INTEGRATORS, plan_sub_steps, stable_step_bound
 
@@ -263,16 +263,66 @@ class PhaseDMPBase(DMPBase):
     def _adopt_demonstration(self, T: NDArray[np.float64], f_target: NDArray[np.float64],
                              regularization_coefficient: float, timing: tuple[float, int],
                              start: tuple[NDArray[np.float64], NDArray[np.float64]],
-                             goal: NDArray[np.float64]) -> None:
+                             goal: NDArray[np.float64], end_at_goal: bool = False) -> None:
         """The end of ``imitate``, inputs all checked: the execution time and sub-steps of
         ``timing``, weights fitted to ``f_target`` at times ``T``, the ``start`` (position,
-        velocity) and ``goal`` of the demonstration, then a reset."""
+        velocity) and ``goal`` of the demonstration, then a reset.
+
+        With ``end_at_goal`` the position weights (the first ``len(position)`` rows; a
+        CartesianDMP's x, y, z) are fitted under the condition that the open-loop rollout
+        at the execution time ends on the goal (:meth:`_end_response`)."""
         self._set_execution_time(*timing)
-        self._weights[...] = fit_weights(self.forcing_features(T), f_target,
-                                         regularization_coefficient)
+        features = self.forcing_features(T)
+        self._weights[...] = fit_weights(features, f_target, regularization_coefficient)
+        if end_at_goal:
+            n = self._n_position_dims
+            sensitivity, free_end = self._end_response(start[0][:n], start[1][:n], goal[:n])
+            self._weights[:n] = fit_weights_ending_at(features, f_target[:, :n], sensitivity,
+                                                      goal[:n] - free_end,
+                                                      regularization_coefficient)
         self.start_y, self.start_yd = start[0].copy(), start[1].copy()
         self.goal_y = goal.copy()
         self.reset()
+
+    _n_position_dims: int  # rows of the weights that act on positions (m)
+
+    def _end_response(self, start: NDArray[np.float64], start_yd: NDArray[np.float64],
+                      goal: NDArray[np.float64]) -> tuple[NDArray[np.float64],
+                                                          NDArray[np.float64]]:
+        """How the final position of an open-loop rollout depends on the weights.
+
+        The position system is linear in the weights: its final position (after
+        ``n_steps`` control periods, the same compiled integrator, gains, phase and
+        sub-steps) is ``free_end + sensitivity @ w`` per DOF. Both come from two compiled
+        rollouts: one of ``n_weights`` probe DOFs at rest at 0 with unit weights (the
+        sensitivity), one of the DOFs from ``start`` to ``goal`` without weights (m).
+        """
+        m = self.n_weights_per_dim
+        sensitivity = self._probe_rollout(np.eye(m), np.zeros(m), np.zeros(m), np.zeros(m))
+        free_end = self._probe_rollout(np.zeros((len(start), m)), start, start_yd, goal)
+        return sensitivity, free_end
+
+    def _probe_rollout(self, weights: NDArray[np.float64], start: NDArray[np.float64],
+                       start_yd: NDArray[np.float64], goal: NDArray[np.float64]
+                       ) -> NDArray[np.float64]:
+        """Final positions of a phase-DMP rollout with this DMP's parameters and basis."""
+        n, m = weights.shape
+        layout = K.packed_layout(n, m)
+        buffer = np.zeros(layout.size)
+        buffer[layout.params] = self._params
+        buffer[K.Param.T], buffer[K.Param.X] = 0.0, 1.0
+        state = buffer[layout.state].reshape(K.N_STATE_ROWS, n)
+        state[K.StateRow.Y] = start
+        state[K.StateRow.Z] = self.execution_time_ * start_yd
+        state[K.StateRow.YD] = start_yd
+        state[K.StateRow.GOAL] = goal
+        buffer[layout.weights] = weights.ravel()
+        basis = buffer[layout.basis].reshape(K.N_BASIS_ROWS, m)
+        basis[K.BasisRow.CENTERS] = self._basis[K.BasisRow.CENTERS]
+        basis[K.BasisRow.WIDTHS] = self._basis[K.BasisRow.WIDTHS]
+        Y = np.empty((self.n_steps + 1, n))
+        check_step_status(K.dmp_rollout(buffer, n, m, self.n_steps, Y, np.empty_like(Y)))
+        return Y[-1].copy()
 
     @property
     def phase(self) -> float:

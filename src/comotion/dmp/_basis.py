@@ -9,7 +9,7 @@ from scipy.linalg import cho_factor, cho_solve
 from .._errors import InvalidInputError
 from ..validation import check_array, check_int, check_number
 
-__all__ = ["exponential_phase_basis", "fit_weights", "normalized_rbf"]
+__all__ = ["exponential_phase_basis", "fit_weights", "fit_weights_ending_at", "normalized_rbf"]
 
 
 def exponential_phase_basis(
@@ -80,3 +80,53 @@ def fit_weights(
         solution, *_ = np.linalg.lstsq(features, targets, rcond=None)
         return solution.T
     return cho_solve(factor, features.T @ targets, check_finite=False).T
+
+
+def fit_weights_ending_at(
+    features: NDArray[np.float64], targets: NDArray[np.float64],
+    sensitivity: NDArray[np.float64], end_offsets: NDArray[np.float64],
+    regularization: float = 0.0,
+) -> NDArray[np.float64]:
+    """Least-squares weights as :func:`fit_weights`, subject to one end condition per DOF.
+
+    Minimises ``|features @ w_d - targets[:, d]|^2 + lambda |w_d|^2`` subject to
+    ``sensitivity @ w_d = end_offsets[d]`` for every DOF d (the KKT system of equality
+    constrained least squares). A DMP's rollout is linear in its weights, so with
+    ``sensitivity`` the final position of a rollout per unit weight and ``end_offsets`` what
+    the weights must add to the weightless rollout's final position, the fitted rollout ends
+    exactly there.
+
+    Parameters
+    ----------
+    features : ndarray, shape (n_samples, n_weights)
+    targets : ndarray, shape (n_samples, n_dims)
+    sensitivity : ndarray, shape (n_weights,)
+    end_offsets : ndarray, shape (n_dims,)
+    regularization : float, default=0.0
+        Ridge lambda >= 0 (with 0, the tiny ridge of :func:`fit_weights`).
+
+    Returns
+    -------
+    weights : ndarray, shape (n_dims, n_weights)
+    """
+    regularization = check_number("regularization_coefficient", regularization, minimum=0.0)
+    features = check_array("features", features, ndim=2)
+    targets = check_array("targets", targets, ndim=2)
+    n_weights = features.shape[1]
+    sensitivity = check_array("sensitivity", sensitivity, shape=(n_weights,))
+    end_offsets = check_array("end_offsets", end_offsets, shape=(targets.shape[1],))
+    if targets.shape[0] != features.shape[0]:
+        raise InvalidInputError(
+            f"features and targets must have the same number of rows, got {features.shape[0]}"
+            f" and {targets.shape[0]}"
+        )
+    gram = features.T @ features
+    ridge = regularization if regularization > 0.0 else 1e-12 * float(np.mean(np.diag(gram)))
+    gram[np.diag_indices_from(gram)] += ridge
+    system = np.zeros((n_weights + 1, n_weights + 1))
+    system[:n_weights, :n_weights] = gram
+    system[n_weights, :n_weights] = sensitivity
+    system[:n_weights, n_weights] = sensitivity
+    rhs = np.vstack([features.T @ targets, end_offsets[np.newaxis, :]])
+    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+    return solution[:n_weights].T

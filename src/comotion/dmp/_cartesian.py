@@ -120,6 +120,7 @@ class CartesianDMP(PhaseDMPBase):
 
     n_dims = POSE_DIMS
     n_velocity_dims = TWIST_DIMS
+    _n_position_dims = 3
 
     def __init__(
         self,
@@ -171,6 +172,7 @@ class CartesianDMP(PhaseDMPBase):
         Y: ArrayLike,
         regularization_coefficient: float = 0.0,
         allow_final_velocity: bool = False,
+        end_at_goal: bool = False,
     ) -> CartesianDMP:
         """Fit the weights to a pose demonstration ``Y`` (n_steps, 7) sampled at times ``T``.
 
@@ -181,7 +183,9 @@ class CartesianDMP(PhaseDMPBase):
         one hemisphere (sign flips of the demonstration are removed). Unless
         ``allow_final_velocity``, the demonstration is taken to end at rest. The sub-steps are
         planned for the new execution time at the current ``dt_``, as
-        :meth:`DMP.imitate <comotion.dmp.DMP.imitate>` plans them.
+        :meth:`DMP.imitate <comotion.dmp.DMP.imitate>` plans them. ``end_at_goal``
+        constrains the position part as :meth:`DMP.imitate <comotion.dmp.DMP.imitate>` does
+        (the orientation part is fitted as before).
 
         Returns
         -------
@@ -213,7 +217,7 @@ class CartesianDMP(PhaseDMPBase):
                           error[:, 3:])
         f_target = tau**2 * acceleration - self.alpha_z * (self.beta_z * error - tau * velocity)
         self._adopt_demonstration(T, f_target, regularization_coefficient, (tau, n_sub),
-                                  (poses[0], velocity[0]), goal)
+                                  (poses[0], velocity[0]), goal, bool(end_at_goal))
         return self
 
     # -- execution ---------------------------------------------------------------------

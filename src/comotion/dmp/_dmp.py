@@ -93,6 +93,7 @@ class DMP(PhaseDMPBase):
         integrator: str = "euler",
     ) -> None:
         self.n_dims = check_int("n_dims", n_dims, minimum=1)
+        self._n_position_dims = self.n_dims
         execution_time, dt = self._check_sizes_and_periods(n_weights_per_dim, execution_time,
                                                            dt, int_dt)
         self._check_gains(alpha_z, beta_z, alpha_x, integrator)
@@ -151,6 +152,7 @@ class DMP(PhaseDMPBase):
         Y: ArrayLike,
         regularization_coefficient: float = 0.0,
         allow_final_velocity: bool = False,
+        end_at_goal: bool = False,
     ) -> DMP:
         """Fit the weights to a demonstration ``Y`` (n_steps, n_dims) sampled at times ``T``.
 
@@ -158,6 +160,17 @@ class DMP(PhaseDMPBase):
         the least-squares problem on ``f_target = tau^2 ydd - alpha_z (beta_z (g - y) - tau yd)``
         with velocities and accelerations by second-order finite differences. Unless
         ``allow_final_velocity``, the demonstration is taken to end at rest.
+
+        With ``end_at_goal`` the fit is constrained so that :meth:`open_loop` ends on the goal
+        at the execution time (to rounding; at this ``dt_`` and integrator). Without it the
+        rollout ends where the fit leaves it: the phase is still ``exp(-alpha_x)`` at the
+        execution time, so the forcing term has not vanished, and the velocity set to zero at
+        the last sample gives a target acceleration there that the basis cannot follow (e.g.
+        0.6 mm off for the 1.4 s reach of docs/data.md, 1.3 cm for a demonstration that does
+        not end at rest). That end error carries over unchanged (or scaled, see
+        :func:`comotion.dmp.retarget`) to any new start and goal, because the system is
+        linear and the start's transient has decayed by the execution time. Default False:
+        the reproductions' DMPs.
 
         Returns
         -------
@@ -176,7 +189,7 @@ class DMP(PhaseDMPBase):
         goal = Y[-1]
         f_target = tau**2 * ydd - self.alpha_z * (self.beta_z * (goal - Y) - tau * yd)
         self._adopt_demonstration(T, f_target, regularization_coefficient, (tau, n_sub),
-                                  (Y[0], yd[0]), goal)
+                                  (Y[0], yd[0]), goal, bool(end_at_goal))
         return self
 
     # -- execution ---------------------------------------------------------------------
