@@ -48,7 +48,7 @@ def test_retargeted_skill_keeps_its_shape_scaled_per_dof():
     _, Y = moved.open_loop()
     scales = (np.array(NEW_GOAL) - NEW_START) / (dmp.goal_y - dmp.start_y)
     np.testing.assert_allclose(Y, NEW_START + scales * (Y_demo - dmp.start_y), atol=1e-9)
-    assert 0.1 - 2e-3 <= Y[:, 1].min() and Y[:, 1].max() <= 0.2 + 2e-3
+    assert Y[:, 1].min() >= 0.1 - 2e-3 and Y[:, 1].max() <= 0.2 + 2e-3
     np.testing.assert_array_equal(dmp.start_y, imitated().start_y)  # the original unchanged
 
 

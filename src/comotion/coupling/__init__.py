@@ -13,6 +13,8 @@ term (G4) of Gams et al. (2014).
   gain.
 * :class:`CouplingILC` learns that term epoch by epoch (23-25), either running the epochs
   itself (``learn(plant, epochs=...)``) or fed by your own loop.
+* :func:`couple` builds that learner from two agents' skills (``comotion skill couple``):
+  measured forces for arms holding a real object, a virtual spring otherwise.
 
 Vocabulary shared with :mod:`comotion.analysis`: the coupling levels are
 :data:`COUPLING_LEVELS` = ``("velocity", "acceleration", "both")``; the force gain ``c`` is in
@@ -26,6 +28,7 @@ checked by :func:`comotion.analysis.check_q` (0 < Q <= 1) and
 from . import kernels
 from ._cooperative import CooperativeDMP
 from ._cooperative_pose import CooperativePoseDMP
+from ._couple import COUPLINGS, couple
 from ._encoding import LearnedCouplingTerm
 from ._ilc import CouplingILC, ILCStability
 from ._obstacle import ObstacleAvoidance
@@ -35,6 +38,7 @@ from ._sources import SPRING_MODES, MeasuredForce, VirtualSpring
 from ._terms import COUPLING_LEVELS, ForceCoupling, ForceField, RepulsiveLimit, VirtualWall
 
 __all__ = [
+    "COUPLINGS",
     "COUPLING_LEVELS",
     "SPRING_MODES",
     "CooperativeDMP",
@@ -51,6 +55,7 @@ __all__ = [
     "RepulsiveLimit",
     "VirtualSpring",
     "VirtualWall",
+    "couple",
     "kernels",
     "relative_pose",
 ]

@@ -29,7 +29,14 @@ from ._export import (
     write_run_mcap,
 )
 from ._runs import loop_run, trial_run
-from ._skill import imitate_demonstration, load_demonstration
+from ._show import plot_skill, skill_summary
+from ._skill import (
+    Imitation,
+    imitate_demonstration,
+    imitate_with_report,
+    is_pose,
+    load_demonstration,
+)
 from ._tables import UNITS, load_csv, load_npz, to_si
 
 __all__ = [
@@ -40,18 +47,23 @@ __all__ = [
     "UNITS",
     "Demonstration",
     "DemonstrationPair",
+    "Imitation",
     "Run",
     "epochs_run",
     "imitate_demonstration",
+    "imitate_with_report",
     "interpolate",
+    "is_pose",
     "load_bag",
     "load_bag_pair",
     "load_csv",
     "load_demonstration",
     "load_npz",
     "loop_run",
+    "plot_skill",
     "resample",
     "rollout_run",
+    "skill_summary",
     "smooth",
     "to_si",
     "trial_run",

@@ -89,11 +89,11 @@ def retarget(skill: _SkillT, *, start_y: ArrayLike | None = None,
         CartesianDMP's are poses; either quaternion sign is the same orientation).
     scaling : {"shape", "none"}, default="shape"
         ``"shape"``: the forcing term of each position DOF scaled by ``(g - y0) / (g_demo -
-        y0_demo)`` (Ijspeert et al. 2013), and so is its start velocity; a degenerate DOF (see :func:`forcing_scales`)
-        keeps its forcing term. A CartesianDMP's orientation part is not scaled (a rotation
-        has no per-axis ratio); it is moved by the new start and goal orientations as
-        ``configure`` moves it. ``"none"``: exactly ``configure(start_y=..., goal_y=...)``
-        (G1's form).
+        y0_demo)`` (Ijspeert et al. 2013), and so is its start velocity; a degenerate DOF
+        (see :func:`forcing_scales`) keeps its forcing term. A CartesianDMP's orientation
+        part is not scaled (a rotation has no per-axis ratio); the new start and goal
+        orientations move it as ``configure`` does. ``"none"``: exactly
+        ``configure(start_y=..., goal_y=...)`` (G1's form).
     degenerate_fraction : float
         See :func:`forcing_scales`.
 
@@ -104,11 +104,11 @@ def retarget(skill: _SkillT, *, start_y: ArrayLike | None = None,
     """
     scaling = check_choice("scaling", scaling, FORCING_SCALINGS)
     moved = _copy(skill)
-    check = moved._check_position  # noqa: SLF001 - the class's own start/goal check
+    check = moved._check_position
     start = moved.start_y.copy() if start_y is None else check("start_y", start_y)
     goal = moved.goal_y.copy() if goal_y is None else check("goal_y", goal_y)
     if scaling == "shape":
-        n = moved._n_position_dims  # noqa: SLF001
+        n = moved._n_position_dims
         scales, _ = forcing_scales(moved.start_y[:n], moved.goal_y[:n], start[:n], goal[:n],
                                    degenerate_fraction=degenerate_fraction)
         weights = moved.weights.copy()

@@ -26,11 +26,10 @@ in the last epoch is at most a fifth of the first's. The quick form runs 2 epoch
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from pytransform3d import rotations as pr
 
 from ..coupling import (
@@ -39,7 +38,7 @@ from ..coupling import (
     MeasuredForce,
     ObstacleAvoidance,
 )
-from ..sim import Measurement
+from ..robot import PosePlant
 from ..sim.mujoco import MujocoPlant
 from . import Check, ExperimentResult, RunContext, register
 from ._common_physics import EpochLog, epoch_media, open_plant, run_epoch
@@ -73,33 +72,6 @@ class PoseObstacleParams:
     n_weights: int = param(30, ge=1)
     settle_s: float = param(0.5, gt=0.0)
     realtime: bool = False
-
-
-class _PoseLoop:
-    """The Plant protocol in poses (n_agents, 7) and wrenches (n_agents, 6) over a plant that
-    takes positions with ``orientations`` (protocol version 2, or MuJoCo behind the safety
-    filter) and reports ``orientation`` and ``torque_3d``."""
-
-    n_dims = 7
-
-    def __init__(self, plant: Any) -> None:
-        self.plant = plant
-        self.dt = plant.dt
-        self.n_agents = plant.n_agents
-
-    def reset(self, poses: ArrayLike) -> Measurement:
-        poses = np.asarray(poses, dtype=np.float64)
-        return self._measure(self.plant.reset(poses[:, :3], orientations=poses[:, 3:]))
-
-    def step(self, poses: ArrayLike) -> Measurement:
-        poses = np.asarray(poses, dtype=np.float64)
-        return self._measure(self.plant.step(poses[:, :3], orientations=poses[:, 3:]))
-
-    @staticmethod
-    def _measure(m: Measurement) -> Measurement:
-        position = np.hstack([m.position, m.extra["orientation"]])
-        force = np.hstack([m.force, m.extra["torque_3d"]])
-        return Measurement(m.t, position, force, MappingProxyType(dict(m.extra)))
 
 
 def _learner(params: PoseObstacleParams, dt: float, orientations: NDArray[np.float64],
@@ -208,7 +180,7 @@ def run(params: PoseObstacleParams, ctx: RunContext) -> ExperimentResult:
     learner = _learner(params, plant.dt, orientations, desired_wrench)
     logs: list[EpochLog] = []
     with open_plant(plant, ctx, realtime=params.realtime, version=2) as (driven, loop):
-        pose_plant = _PoseLoop(driven)
+        pose_plant = PosePlant(driven)
         for epoch in range(params.epochs):
             logs.append(run_epoch(learner, pose_plant))
             ctx.progress(epoch + 1, params.epochs)

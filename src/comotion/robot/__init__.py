@@ -13,6 +13,7 @@ itself a plant, so skills and learners run unchanged against it, the ideal plant
 
 from ._client import RobotConnectionError, UdpPlant
 from ._faults import FaultyLink, LinkFaults, junk_flood
+from ._pose_plant import PosePlant
 from ._protocol import (
     MODE_CODES,
     MODES,
@@ -55,9 +56,10 @@ from ._safety import (
     takes_poses,
 )
 from ._server import RobotServer
-from ._skill_run import EpochSummary, SkillRun, run_skill
+from ._skill_run import MAX_TRACKING_ERROR, EpochSummary, SkillRun, moved_skill, run_skill
 
 __all__ = [
+    "MAX_TRACKING_ERROR",
     "MODES",
     "MODE_CODES",
     "OBJECT_FIELDS",
@@ -76,6 +78,7 @@ __all__ = [
     "Mode",
     "Packet",
     "PacketType",
+    "PosePlant",
     "RobotConnectionError",
     "RobotServer",
     "SafePlant",
@@ -92,6 +95,7 @@ __all__ = [
     "encode",
     "joint_count",
     "junk_flood",
+    "moved_skill",
     "plant_workspace",
     "quaternion_conjugate",
     "quaternion_exp",
