@@ -41,13 +41,14 @@ def test_imitate_show_rollout_from_a_bag(capsys, tmp_path, pose_bag):
 
     status, out, _ = run_cli(capsys, "skill", "show", skill, "--json")
     shown = json.loads(out)
-    assert shown["kind"] == "DMP" and shown["columns"][0] == "arm/pose.x"
+    # a pose topic is a pose demonstration: imitated as a CartesianDMP
+    assert shown["kind"] == "CartesianDMP" and shown["columns"][0] == "arm/pose.x"
     truth = true_pose(np.array([0.0, 10.0]))
     np.testing.assert_allclose(shown["start"][:3], truth[0, :3], atol=3e-3)
     np.testing.assert_allclose(shown["goal"][:3], truth[1, :3], atol=3e-3)
-    assert np.array(shown["weights"]).shape == (7, 25)
+    assert np.array(shown["weights"]).shape == (6, 25)
     status, out, _ = run_cli(capsys, "skill", "show", skill)
-    assert status == 0 and out.splitlines()[0] == "kind               DMP"
+    assert status == 0 and out.splitlines()[0] == "kind               CartesianDMP"
 
     goal = "0.7,0.1,0.4," + ",".join(str(v) for v in shown["goal"][3:])
     mcap = tmp_path / "rollout.mcap"
@@ -269,5 +270,6 @@ def test_skill_run_refuses_a_skill_that_cannot_run(capsys, tmp_path):
     skill = save_skill(tmp_path / "term.json", LearnedCouplingTerm(1))
     status, _, err = run_cli(capsys, "skill", "run", skill, "--scene", "table-contact")
     assert status == 2
-    assert err == ("comotion: error: skill must be a DMP or a CouplingILC (or a bundle holding"
+    assert err == ("comotion: error: skill must be a DMP, a CartesianDMP or a CouplingILC (or a"
+                   " bundle holding"
                    " one), got LearnedCouplingTerm\n")

@@ -156,7 +156,8 @@ def test_epochs_adapter_plays_epochs_in_order(tmp_path):
         ({"a b": ([0.0], [[1.0]], "array")},
          "channel name must be a ROS name (letters, digits, _ and /), got 'a b'"),
         ({"a": ([0.0], [[1.0]], "image")},
-         "kind of channel 'a' must be one of 'pose', 'wrench', 'joints', 'array', got 'image'"),
+         "kind of channel 'a' must be one of 'pose', 'wrench', 'joints', 'force',"
+         " 'array', got 'image'"),
         ({"a": ([0.0, 1.0], [[1.0] * 4] * 2, "pose")},
          "channel 'a' of kind 'pose' needs 3 or 7 values per sample, got 4"),
         ({"a": ([0.0, 1.0], [[0.0] * 7] * 2, "pose")},

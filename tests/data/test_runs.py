@@ -84,9 +84,37 @@ def test_loop_log_channels_and_kinds():
     run = loop_run(T, command=arms, applied=arms, position=arms, force=arms, pose=pose,
                    wrench=np.zeros((n, 2, 6)), flags=np.zeros(n), session=np.ones(n))
     kinds = {name: kind for name, (_, _, kind) in run.items()}
-    assert kinds["robot/command/agent1"] == "pose" and kinds["robot/force/agent2"] == "array"
+    assert kinds["robot/command/agent1"] == "pose" and kinds["robot/force/agent2"] == "force"
     assert kinds["robot/pose/agent1"] == "pose" and kinds["robot/wrench/agent2"] == "wrench"
     assert len(run) == 4 * 2 + 2 * 2 + 2
+
+
+def test_loop_run_csv_names_force_columns_by_axis_in_newtons(tmp_path):
+    n = 3
+    T = np.arange(n) * 0.005
+    z = np.full((n, 1, 1), 0.9)
+    force = np.arange(n, dtype=np.float64).reshape(n, 1, 1)
+    run = loop_run(T, command=z, applied=z, position=z, force=force, axes="z")
+    path = write_run_csv(tmp_path / "loop.csv", run)
+    header = path.read_text().splitlines()[0].split(",")
+    assert "robot/force/agent1.z [N]" in header
+    table = load_csv(path)
+    np.testing.assert_array_equal(table.select(["robot/force/agent1.z"]).Y[:, 0], [0, 1, 2])
+    xyz = np.zeros((n, 1, 3))
+    header = write_run_csv(tmp_path / "xyz.csv", loop_run(
+        T, command=xyz, applied=xyz, position=xyz, force=xyz)).read_text().splitlines()[0]
+    assert "robot/force/agent1.x [N],robot/force/agent1.y [N],robot/force/agent1.z [N]" in header
+    with pytest.raises(InvalidInputError,
+                       match=r"^axes must name the 1 commanded axes \(letters of 'xyz'\), got"
+                             r" 'xy'$"):
+        loop_run(T, command=z, applied=z, position=z, force=force, axes="xy")
+
+
+def test_old_run_csv_files_are_still_read(tmp_path):
+    old = tmp_path / "old.csv"
+    old.write_text("t [s],robot/force/agent1.v0 [1]\n0.0,1.5\n0.005,2.5\n")
+    table = load_csv(old)
+    np.testing.assert_array_equal(table.select(["robot/force/agent1.v0"]).Y[:, 0], [1.5, 2.5])
 
 
 @pytest.mark.parametrize(

@@ -11,9 +11,14 @@ kind       message                    values
                                       (n, 7) x, y, z, qw, qx, qy, qz (renormalised)
 "wrench"   geometry_msgs/WrenchStamped (n, 6) fx, fy, fz (N), tx, ty, tz (Nm)
 "joints"   sensor_msgs/JointState     (n, k) positions, rad (names j0, j1, ...)
+"force"    std_msgs/Float64MultiArray (n, k) forces, N, along the named axes (CSV columns
+                                      ``<channel>.x [N]``, ...; default x, y, z for 3)
 "array"    std_msgs/Float64MultiArray (n, k) any DOFs (one dimension labelled by the
                                       channel); the time is the MCAP log time
 =========  =========================  ===============================================
+
+A channel may be ``(T, values, kind, fields)``: ``fields`` names the k components (the CSV
+columns ``<channel>.<field> [unit]``), e.g. the commanded axes of a "force" channel.
 
 The MCAP file is written by rosbags' ROS 2 writer (MCAP storage, CDR messages with their
 ``ros2msg`` schemas from the ROS 2 Humble type store), the library that also reads every bag
@@ -41,11 +46,12 @@ from ._demonstration import normalized_quaternions
 __all__ = ["CHANNEL_KINDS", "MESSAGE_OF_KIND", "Run", "epochs_run", "rollout_run",
            "write_run_csv", "write_run_mcap"]
 
-CHANNEL_KINDS = ("pose", "wrench", "joints", "array")
+CHANNEL_KINDS = ("pose", "wrench", "joints", "force", "array")
 MESSAGE_OF_KIND = {
     "pose": "geometry_msgs/msg/PoseStamped",
     "wrench": "geometry_msgs/msg/WrenchStamped",
     "joints": "sensor_msgs/msg/JointState",
+    "force": "std_msgs/msg/Float64MultiArray",
     "array": "std_msgs/msg/Float64MultiArray",
 }
 Run = Mapping[str, tuple[ArrayLike, ArrayLike, str]]
@@ -58,11 +64,22 @@ def _fields(kind: str, n_values: int) -> tuple[tuple[str, ...], tuple[str, ...]]
                 ("m",) * 3 + ("1",) * (n_values - 3))
     if kind == "wrench":
         return ("fx", "fy", "fz", "tx", "ty", "tz"), ("N",) * 3 + ("Nm",) * 3
+    if kind == "force":
+        names = ("x", "y", "z") if n_values == 3 else tuple(f"f{i}" for i in range(n_values))
+        return names, ("N",) * n_values
     prefix, unit = ("j", "rad") if kind == "joints" else ("v", "1")
     return tuple(f"{prefix}{i}" for i in range(n_values)), (unit,) * n_values
 
 
-def _checked_run(run: Run) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64], str]]:
+def _checked_channels(run: Run) -> dict[str, tuple[Any, ...]]:
+    """``run`` validated, each channel as given: (T, values, kind) or with its fields."""
+    checked = _checked_run(run)
+    return {name: checked[name][:3] if len(channel) == 3
+            else (*checked[name][:3], checked[name][3][0])
+            for name, channel in run.items()}
+
+
+def _checked_run(run: Run) -> dict[str, tuple[Any, ...]]:
     if not isinstance(run, Mapping) or not run:
         raise InvalidInputError("run must be a non-empty mapping of channel name ->"
                                 " (T, values, kind)")
@@ -72,9 +89,11 @@ def _checked_run(run: Run) -> dict[str, tuple[NDArray[np.float64], NDArray[np.fl
             raise InvalidInputError(
                 f"channel name must be a ROS name (letters, digits, _ and /), got {name!r}"
             )
-        if not isinstance(channel, tuple) or len(channel) != 3:
-            raise InvalidInputError(f"channel {name!r} must be a tuple (T, values, kind)")
-        T, values, kind = channel
+        if not isinstance(channel, tuple) or len(channel) not in (3, 4):
+            raise InvalidInputError(
+                f"channel {name!r} must be a tuple (T, values, kind) or (T, values, kind,"
+                " fields)")
+        T, values, kind = channel[:3]
         kind = check_choice(f"kind of channel {name!r}", kind, CHANNEL_KINDS)
         try:
             T, values = check_trajectory(T, values, min_samples=1)
@@ -91,8 +110,24 @@ def _checked_run(run: Run) -> dict[str, tuple[NDArray[np.float64], NDArray[np.fl
             values[:, 3:] = normalized_quaternions(f"channel {name!r}", values[:, 3:])
         if T[0] < 0.0:
             raise InvalidInputError(f"channel {name!r}: T must start at >= 0 s, got {T[0]:g}")
-        checked[name] = (T, values, kind)
+        fields = _channel_fields(name, kind, values.shape[1], channel[3:])
+        checked[name] = (T, values, kind, fields)
     return checked
+
+
+def _channel_fields(name: str, kind: str, n_values: int, given: tuple[Any, ...]
+                    ) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The component names and units of a channel: its own ``fields`` or the kind's."""
+    names, units = _fields(kind, n_values)
+    if not given:
+        return names, units
+    fields = given[0]
+    if (not isinstance(fields, (tuple, list)) or len(fields) != n_values
+            or not all(isinstance(f, str) and _CHANNEL_NAME.match(f) for f in fields)):
+        raise InvalidInputError(
+            f"fields of channel {name!r} must be {n_values} names (letters, digits, _), got"
+            f" {fields!r}")
+    return tuple(fields), units
 
 
 def _message(types: Any, kind: str, name: str, stamp_ns: int, row: NDArray[np.float64],
@@ -160,7 +195,7 @@ def write_run_mcap(path: str | os.PathLike[str], run: Run, *, start_ns: int = 0,
         bag = Path(tmp) / "run"
         with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
             messages = []
-            for name, (T, values, kind) in channels.items():
+            for name, (T, values, kind, _) in channels.items():
                 msgtype = MESSAGE_OF_KIND[kind]
                 connection = writer.add_connection(f"/{name}", msgtype, typestore=typestore)
                 stamps = start_ns + np.round(T * 1e9).astype(np.int64)
@@ -190,10 +225,9 @@ def write_run_csv(path: str | os.PathLike[str], run: Run) -> Path:
                 f" times than {names[0]!r}"
             )
     header = ["t [s]"]
-    for name, (_, values, kind) in channels.items():
-        fields, units = _fields(kind, values.shape[1])
+    for name, (_, _, _, (fields, units)) in channels.items():
         header += [f"{name}.{f} [{u}]" for f, u in zip(fields, units, strict=True)]
-    table = np.column_stack([T, *(v for _, v, _ in channels.values())])
+    table = np.column_stack([T, *(v for _, v, _, _ in channels.values())])
     lines = [",".join(header)] + [",".join(repr(float(x)) for x in row) for row in table]
     return atomic_write_text(path, "\n".join(lines) + "\n")
 
@@ -213,7 +247,7 @@ def rollout_run(T: ArrayLike, Y: ArrayLike, *, name: str = "rollout", kind: str 
         else:
             pose_units = (("m",) * 3, ("m",) * 3 + ("1",) * 4)
             kind = "pose" if tuple(units) in pose_units else "array"
-    return dict(_checked_run({name: (T, Y, kind)}))
+    return _checked_channels({name: (T, Y, kind)})
 
 
 def epochs_run(records: Sequence[Any], *, name: str = "ilc"
@@ -251,4 +285,4 @@ def epochs_run(records: Sequence[Any], *, name: str = "ilc"
         run[f"{name}/{quantity}"] = (T, stacked[quantity], "array")
     epoch = np.concatenate([np.full(len(r.t), float(r.epoch)) for r in records])
     run[f"{name}/epoch"] = (T, epoch[:, np.newaxis], "array")
-    return dict(_checked_run(run))
+    return _checked_channels(run)

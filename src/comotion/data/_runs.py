@@ -15,11 +15,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._errors import InvalidInputError
 from ..validation import check_array, check_positive
-from ._export import _checked_run
+from ._export import _checked_channels
 
 __all__ = ["loop_run", "trial_run"]
 
-Channels = dict[str, tuple[NDArray[np.float64], NDArray[np.float64], str]]
+Channels = dict[str, tuple[Any, ...]]
 
 
 def _per_agent(name: str, value: ArrayLike, n_samples: int) -> NDArray[np.float64]:
@@ -42,6 +42,7 @@ def loop_run(
     flags: ArrayLike | None = None,
     session: ArrayLike | None = None,
     name: str = "robot",
+    axes: str | None = None,
 ) -> Channels:
     """A run of the robot loop's log: one sample per control period.
 
@@ -62,11 +63,15 @@ def loop_run(
         The number of the reset (epoch) each period belongs to.
     name : str
         Prefix of every channel.
+    axes : str, optional
+        The commanded axes (e.g. "z", "xyz"), which name the force components (CSV columns
+        ``<name>/force/agent<i>.z [N]``); default x, y, z for 3 DOFs, else f0, f1, ...
 
     Returns
     -------
     dict
-        ``<name>/{command,applied,position,force}/agent<i>`` ("pose" for 3 DOFs, else "array"),
+        ``<name>/{command,applied,position}/agent<i>`` ("pose" for 3 DOFs, else "array"),
+        ``<name>/force/agent<i>`` ("force", its components named by ``axes``),
         ``<name>/pose/agent<i>`` ("pose"), ``<name>/wrench/agent<i>`` ("wrench"),
         ``<name>/flags`` and ``<name>/session`` ("array"), the optional ones when given.
     """
@@ -81,10 +86,18 @@ def loop_run(
                 f"{array.shape}")
     run: dict[str, tuple[Any, Any, str]] = {}
     kind = "pose" if shape[1] == 3 else "array"
+    if axes is not None and (not isinstance(axes, str) or len(axes) != shape[1]
+                             or not set(axes) <= set("xyz")):
+        raise InvalidInputError(
+            f"axes must name the {shape[1]} commanded axes (letters of 'xyz'), got {axes!r}")
     for key, array in arrays.items():
         for i in range(shape[0]):
-            run[f"{name}/{key}/agent{i + 1}"] = (T, array[:, i], "array" if key == "force"
-                                                 else kind)
+            channel = f"{name}/{key}/agent{i + 1}"
+            if key == "force":
+                run[channel] = ((T, array[:, i], "force") if axes is None
+                                else (T, array[:, i], "force", tuple(axes)))
+            else:
+                run[channel] = (T, array[:, i], kind)
     for key, value, width in (("pose", pose, 7), ("wrench", wrench, 6)):
         if value is None:
             continue
@@ -98,7 +111,7 @@ def loop_run(
         if value is not None:
             column = check_array(key, value, shape=(len(T),))
             run[f"{name}/{key}"] = (T, column[:, np.newaxis], "array")
-    return dict(_checked_run(run))
+    return _checked_channels(run)
 
 
 _TRIAL_PER_AGENT = ("actual", "planned", "spring_force", "u_avoid", "u_interact", "displacement",
@@ -144,4 +157,4 @@ def trial_run(trial: Any, *, seconds_per_unit: float = 1.0, name: str = "k") -> 
         if key == "distance" and not np.all(np.isfinite(array)):
             continue  # infinite without obstacles: no channel
         run[f"{name}/{key}"] = (T, array.T, "array")
-    return dict(_checked_run(run))
+    return _checked_channels(run)

@@ -37,6 +37,9 @@ class SessionRecorder:
         Control period, s: period k of the recording is stamped k * dt after its start.
     name : str
         Prefix of the recorded channels (topics ``/<name>/command/agent1``, ...).
+    axes : str, optional
+        The commanded axes ("z", "xyz"), naming the force components of the run
+        (:func:`comotion.data.loop_run`).
 
     Attributes
     ----------
@@ -45,13 +48,14 @@ class SessionRecorder:
     """
 
     def __init__(self, path: str | os.PathLike[str] | None, *, dt: float,
-                 name: str = "robot") -> None:
+                 name: str = "robot", axes: str | None = None) -> None:
         if path is not None and (not isinstance(path, (str, os.PathLike))
                                  or Path(path).suffix.lower() != ".mcap"):
             raise InvalidInputError(f"record must be a path ending in .mcap, got {path!r}")
         self.path = None if path is None else Path(path)
         self.dt = check_positive("dt", dt)
         self.name = name
+        self.axes = axes
         self._lock = threading.Lock()
         self._sessions = 0
         self._rows: list[tuple[Any, ...]] = []
@@ -91,7 +95,8 @@ class SessionRecorder:
                         applied=np.array(columns[1]), position=np.array(columns[2]),
                         force=np.array(columns[3]), pose=pose, wrench=wrench,
                         flags=np.array(columns[6], dtype=np.float64),
-                        session=np.array(columns[7], dtype=np.float64), name=self.name)
+                        session=np.array(columns[7], dtype=np.float64), name=self.name,
+                        axes=self.axes)
 
     def write(self) -> Path | None:
         """Write the recording to :attr:`path` (atomically); None when no period was recorded

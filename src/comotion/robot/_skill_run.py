@@ -260,7 +260,7 @@ def run_skill(
         planned = _pose_commands(plant, dmp)
     else:
         planned = skill_commands(plant, dmp, dmp.execution_time_)
-    recorder = SessionRecorder(None, dt=plant.dt)
+    recorder = SessionRecorder(None, dt=plant.dt, axes=plant.axes)
     server = RobotServer(plant, mode="lockstep", record=recorder).start()
     client = UdpPlant(server.address[1], n_agents=plant.n_agents, n_dims=plant.n_dims,
                       dt=plant.dt, mode="lockstep", state_timeout_s=2.0,
