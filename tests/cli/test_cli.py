@@ -69,3 +69,17 @@ def test_console_script_has_no_traceback_on_error():
                             capture_output=True, text=True, check=False)
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+
+
+def test_top_level_help_shows_whole_command_descriptions(capsys):
+    from comotion.cli import main
+
+    assert main(["--help"]) == 0
+    commands = capsys.readouterr().out.split("Commands:")[1]
+    assert "..." not in commands
+    commands = " ".join(commands.split())
+    assert "Run experiments, write DIR/<id>/metrics.json, figures and DIR/report.html." in commands
+    assert ("Skills from demonstrations: imitate (CSV, NPZ, ROS bags), couple, show, roll out,"
+            " run in a scene.") in commands
+    assert main(["skill", "--help"]) == 0
+    assert "..." not in capsys.readouterr().out.split("Commands:")[1]

@@ -1,4 +1,4 @@
-"""``comotion task``: run the central executive's tasks end to end (issue 14)."""
+"""``comotion task``: run the central executive's tasks end to end."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from ..jsonable import to_jsonable
 from ..validation import check_choice, check_int
 from ._common import new_group, print_json
 
-app = new_group("The central executive's tasks end to end (issue 14).")
+app = new_group("The central executive's tasks end to end (the kitchen: goal, grounding,"
+                " plan, skills).")
 
 TASKS = ("kitchen",)
 
