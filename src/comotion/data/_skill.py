@@ -87,13 +87,12 @@ class Imitation:
 def is_pose(columns: Sequence[str]) -> bool:
     """Whether ``columns`` are recognisably one pose: seven names ending in x, y, z, qw, qx, qy,
     qz (``x y z qw qx qy qz``, ``arm/pose.x ... arm/pose.qz``) with one prefix."""
-    if len(columns) != 7:
-        return False
     suffixes = ("x", "y", "z", "qw", "qx", "qy", "qz")
-    prefixes = {name[:-len(suffix)] for name, suffix in zip(columns, suffixes, strict=True)
-                if name.endswith(suffix)}
-    return len(prefixes) == 1 and all(name.endswith(suffix) for name, suffix in
-                                      zip(columns, suffixes, strict=True))
+    if len(columns) != len(suffixes) or not all(
+            name.endswith(suffix) for name, suffix in zip(columns, suffixes, strict=True)):
+        return False
+    return len({name[:-len(suffix)] for name, suffix in zip(columns, suffixes,
+                                                             strict=True)}) == 1
 
 
 def imitate_with_report(
