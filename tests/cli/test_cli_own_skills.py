@@ -185,6 +185,20 @@ def test_show_describes_a_dmp_and_refuses_nothing(capsys, tmp_path):
     status, out, _ = run_cli(capsys, "skill", "show", save_skill(tmp_path / "b.json",
                                                                   {"a": dmp, "b": dmp}))
     assert status == 0 and out == "bundle of 2: a (DMP), b (DMP)\n"
+    from comotion.coupling import LearnedCouplingTerm
+    from comotion.dmp import TimeDMP
+
+    timed = save_skill(tmp_path / "time.json", TimeDMP(1, 1.0, 0.01))
+    status, out, _ = run_cli(capsys, "skill", "show", timed, "--plot", tmp_path / "t.png")
+    assert status == 0 and out.splitlines()[0] == "kind               TimeDMP"
+    assert (tmp_path / "t.png").stat().st_size > 0
+    term = save_skill(tmp_path / "term.json", LearnedCouplingTerm(2))
+    status, out, _ = run_cli(capsys, "skill", "show", term)
+    assert status == 0 and out.splitlines()[0] == "kind               LearnedCouplingTerm"
+    status, _, err = run_cli(capsys, "skill", "show", term, "--plot", tmp_path / "x.png")
+    assert status == 2 and err == ("comotion: error: skill must hold a DMP, CartesianDMP,"
+                                   " TimeDMP or cooperative skill to plot, got"
+                                   " LearnedCouplingTerm\n")
 
 
 @pytest.mark.network
