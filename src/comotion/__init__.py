@@ -17,16 +17,16 @@ from ._errors import (
 
 __version__ = "0.1.0"
 
-from ._versions import RESULT_DEPENDENCIES, versions, versions_line  # noqa: E402
+from ._versions import RESULT_DEPENDENCIES, versions, versions_line
 
 __all__ = [
+    "RESULT_DEPENDENCIES",
     "ComotionError",
     "ConvergenceError",
     "FileFormatError",
     "InvalidInputError",
     "SafetyError",
     "UnknownNameError",
-    "RESULT_DEPENDENCIES",
     "UnstableConfigurationWarning",
     "__version__",
     "versions",

@@ -4,7 +4,8 @@ A save keeps what a plain ``open(path, "w")`` keeps: an existing file's permissi
 file gets ``0o666 & ~umask``), and a symlink stays a link (the file it points to is replaced).
 Temporary files are named ``.<name>.<pid>-<random>.comotion-tmp``; one left by a save that was
 killed (its process is gone) is removed by the next save of the same file. Errors name the
-caller's path, never the temporary one. :func:`atomic_open` streams large content into such a temporary file.
+caller's path, never the temporary one. :func:`atomic_open` streams large content into
+such a temporary file.
 """
 
 from __future__ import annotations

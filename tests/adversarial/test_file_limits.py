@@ -3,16 +3,14 @@ step counts bounded before allocating, fake archives, bit-flipped MCAP bags, ove
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from comotion import FileFormatError, InvalidInputError
 from comotion.cli import main
-from comotion.data import load_bag, load_csv, load_npz, rollout_run, write_run_mcap
+from comotion.data import load_bag, load_csv, load_npz, write_run_mcap
 from comotion.dmp import DMP, TimeDMP
-from comotion.io import load_skill, save_skill
+from comotion.io import save_skill
 
 
 def _reach(tmp_path):
@@ -30,7 +28,8 @@ def test_a_skill_with_a_nanosecond_period_is_refused_when_it_loads(tmp_path):
     state = dmp.to_dict()
     state["dt"] = 1e-9
     with pytest.raises(InvalidInputError, match=r"^execution_time / dt must be at most 1000000 "
-                       r"control periods, got execution_time=1 s at dt=1e-09 s \(1e\+09 periods\)$"):
+                       r"control periods, got execution_time=1 s at dt=1e-09 s "
+                       r"\(1e\+09 periods\)$"):
         DMP.from_dict(state)
 
 

@@ -41,7 +41,8 @@ def _scan(path: Path) -> dict[str, list[int]]:
             for _, channel, message in reader.iter_messages(log_time_order=False):
                 times.setdefault(channel.topic, []).append(message.log_time)
         except Exception as error:  # the end of an unfinished file
-            assert type(error).__name__ in ("EndOfFile", "error"), error
+            if type(error).__name__ not in ("EndOfFile", "error"):
+                raise
     return times
 
 
@@ -237,7 +238,7 @@ def test_mcap_stream_encoding_matches_rosbags_serialisation():
         decoded = store.deserialize_cdr(message.data, schema.name)
         got.setdefault(channel.topic, []).append(decoded)
         assert store.serialize_cdr(decoded, schema.name).tobytes() == message.data
-    for name, (_, values, kind) in run.items():
+    for name, (_, _, kind) in run.items():
         messages = got[f"/{name}"]
         assert len(messages) == 6 and messages[0].__msgtype__ == MESSAGE_OF_KIND[kind]
     pose = [[m.pose.position.x, m.pose.orientation.w, m.pose.orientation.x] for m in got["/p7"]]

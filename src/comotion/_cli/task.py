@@ -14,7 +14,8 @@ from ..jsonable import to_jsonable
 from ..validation import check_choice, check_int
 from ._common import new_group, print_json
 
-app = new_group("The central executive's tasks end to end.")
+app = new_group("The central executive's tasks end to end (the kitchen: goal, grounding,"
+                " plan, skills).")
 
 TASKS = ("kitchen",)
 

@@ -91,7 +91,7 @@ class McapRunWriter:
         """
         channels = _checked_run(run)
         encoded, stamps, keys = [], [], []
-        for index, (name, (T, values, kind)) in enumerate(channels.items()):
+        for index, (name, (T, values, kind, _)) in enumerate(channels.items()):
             channel = self._channel(name, kind, values.shape[1])
             stamp = self.start_ns + np.round(T * 1e9).astype(np.int64)
             encoded.append((channel, self._encode(channel, name, stamp, values)))

@@ -21,19 +21,32 @@ A rollout has at most ``MAX_STEPS`` (10^6) control periods and ``MAX_INTEGRATION
 (10^8) integration sub-steps: ``execution_time / dt`` (and ``run_t / dt``) beyond them is
 refused with one error by the constructor, ``from_dict``, ``configure``, ``imitate``, the
 ``dt_`` setter and ``open_loop``, before anything is allocated.
+
+A skill moved to a new start and goal: ``configure`` keeps the forcing term as learned (G1's
+form, the reproductions' default); :func:`retarget` scales it per DOF as Ijspeert et al. (2013)
+do, so the movement keeps its shape, and :func:`transform` moves a whole skill into another
+frame. ``imitate(..., end_at_goal=True)`` fits the weights so that the rollout ends on the goal
+at the execution time, for the demonstration's start and goal and (by linearity) any other.
 """
 
 from . import kernels
-from ._basis import exponential_phase_basis, fit_weights, normalized_rbf
+from ._basis import (
+    exponential_phase_basis,
+    fit_weights,
+    fit_weights_ending_at,
+    normalized_rbf,
+)
 from ._cartesian import CartesianDMP, check_pose
 from ._common import MAX_INTEGRATION_STEPS, MAX_STEPS
 from ._coupling import CouplingTerm
 from ._dmp import DMP
+from ._retarget import FORCING_SCALINGS, forcing_scales, retarget, transform
 from ._stability import INTEGRATORS, STABILITY_MARGIN, plan_sub_steps, stable_step_bound
 from ._time_dmp import TimeDMP, sigmoid_phase
 
 __all__ = [
     "DMP",
+    "FORCING_SCALINGS",
     "INTEGRATORS",
     "MAX_INTEGRATION_STEPS",
     "MAX_STEPS",
@@ -44,9 +57,13 @@ __all__ = [
     "check_pose",
     "exponential_phase_basis",
     "fit_weights",
+    "fit_weights_ending_at",
+    "forcing_scales",
     "kernels",
     "normalized_rbf",
     "plan_sub_steps",
+    "retarget",
     "sigmoid_phase",
     "stable_step_bound",
+    "transform",
 ]

@@ -16,8 +16,8 @@ __all__ = [
     "MAX_STEPS",
     "OK",
     "check_run_steps",
-    "check_step_count",
     "check_state_vectors",
+    "check_step_count",
     "check_step_status",
 ]
 

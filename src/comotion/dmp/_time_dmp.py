@@ -10,7 +10,7 @@ from ..validation import check_array, check_int, check_number, check_positive, c
 from . import kernels as K
 from ._base import DMPBase, check_execution_time
 from ._basis import fit_weights
-from ._common import check_run_steps, check_step_count, check_state_vectors, check_step_status
+from ._common import check_run_steps, check_state_vectors, check_step_count, check_step_status
 from ._coupling import CouplingTerm
 from ._stability import plan_sub_steps, stable_step_bound
 

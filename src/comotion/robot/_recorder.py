@@ -13,8 +13,9 @@ summary. Memory stays bounded: :meth:`period` waits while ``max_pending`` period
 written (the writer is slower than the loop only on a stalled disk).
 
 The file is written in place: created (an existing one replaced) with the recorder, before the
-session, and removed again if no period was recorded. A file that cannot be written (full disk, file size limit) stops the recording with one error
-naming it, raised by :meth:`write`, while the server keeps serving.
+session, and removed again if no period was recorded. A file that cannot be written (full
+disk, file size limit) stops the recording with one error naming it, raised by
+:meth:`write`, while the server keeps serving.
 """
 
 from __future__ import annotations
@@ -57,6 +58,9 @@ class SessionRecorder:
         Control period, s: period k of the recording is stamped k * dt after its start.
     name : str
         Prefix of the recorded channels (topics ``/<name>/command/agent1``, ...).
+    axes : str, optional
+        The commanded axes ("z", "xyz"), naming the force components of the run
+        (:func:`comotion.data.loop_run`).
     flush_s : float
         Longest time between two flushes of the file, s (what a crash can lose, plus the
         writer's work on one batch).
@@ -73,7 +77,8 @@ class SessionRecorder:
     """
 
     def __init__(self, path: str | os.PathLike[str] | None, *, dt: float,
-                 name: str = "robot", flush_s: float = 0.5, max_pending: int = 20_000) -> None:
+                 name: str = "robot", axes: str | None = None, flush_s: float = 0.5,
+                 max_pending: int = 20_000) -> None:
         if path is not None and (not isinstance(path, (str, os.PathLike))
                                  or Path(path).suffix.lower() != ".mcap"):
             raise InvalidInputError(f"record must be a path ending in .mcap, got {path!r}")
@@ -82,6 +87,7 @@ class SessionRecorder:
         self.name = name
         self.flush_s = check_positive("flush_s", flush_s)
         self.max_pending = check_int("max_pending", max_pending, minimum=1)
+        self.axes = axes
         self.error: Exception | None = None
         self._lock = threading.Condition()
         self._sessions = 0
@@ -227,7 +233,8 @@ class SessionRecorder:
                         command=np.array(columns[0]), applied=np.array(columns[1]),
                         position=np.array(columns[2]), force=np.array(columns[3]), pose=pose,
                         wrench=wrench, flags=np.array(columns[6], dtype=np.float64),
-                        session=np.array(columns[7], dtype=np.float64), name=self.name)
+                        session=np.array(columns[7], dtype=np.float64), name=self.name,
+                        axes=self.axes)
 
 
 def _optional(extra: Any, first: str, second: str) -> NDArray[np.float64] | None:
