@@ -132,7 +132,7 @@ class McapRunWriter:
         channel_id = self._writer.register_channel(f"/{name}", "cdr", self._schemas[msgtype],
                                                    _QOS)
         template = None if kind == "joints" else self._template(kind, name, width)
-        channel = _Channel(channel_id, kind, width, template, kind != "array")
+        channel = _Channel(channel_id, kind, width, template, _is_stamped(kind))
         self._channels[name] = channel
         return channel
 
@@ -149,7 +149,7 @@ class McapRunWriter:
         if kind == "pose" and width == 7:
             probe[3:] /= np.linalg.norm(probe[3:])
         stamp = 1_234_567_890_123_456_789
-        channel = _Channel(0, kind, width, template, kind != "array")
+        channel = _Channel(0, kind, width, template, _is_stamped(kind))
         ours = self._encode(channel, name, np.array([stamp]), probe[np.newaxis])[0]
         if ours != self._serialize(kind, name, stamp, probe):
             raise RuntimeError(f"the CDR layout of {kind!r} messages is not the expected one")
@@ -277,3 +277,8 @@ def _decompress(payload: bytes, compression: str, size: int) -> bytes:
 
 def _damaged(path: Path, offset: int, what: str) -> FileFormatError:
     return FileFormatError(f"MCAP file {path} is damaged at byte {offset}: {what}")
+
+
+def _is_stamped(kind: str) -> bool:
+    """Whether a kind's message carries a header (Float64MultiArray has none)."""
+    return MESSAGE_OF_KIND[kind] != "std_msgs/msg/Float64MultiArray"
