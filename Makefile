@@ -12,7 +12,8 @@ STAMP := $(VENV)/.installed-test
 BENCH_STAMP := $(VENV)/.installed-dev
 # The dev lock is a superset of the test lock: a venv set up for bench or lint also tests and demos.
 ENV_STAMP = $(if $(wildcard $(BENCH_STAMP)),$(BENCH_STAMP),$(STAMP))
-# Numba caches compiled kernels here, so JIT compilation happens once per machine.
+# Numba caches compiled kernels here, so JIT compilation happens once per machine (the
+# test-latest and test-lowest venvs keep caches of their own).
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 export MPLBACKEND ?= Agg
 # Small dense problems on 2 shared cores: threaded BLAS oversubscribes and runs up to 100x slower.
@@ -65,14 +66,14 @@ test-latest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade --refresh -e ".[test,bench]"
 	.venv-latest/bin/comotion --version
-	.venv-latest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-latest .venv-latest/bin/python -m pytest -n 2 -q
 
 test-lowest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-lowest
 	$(UV) pip install --quiet --python .venv-lowest/bin/python --resolution lowest-direct \
-		--reinstall -e ".[test,bench]"
+		--reinstall -e ".[test]"
 	.venv-lowest/bin/comotion --version
-	.venv-lowest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-lowest .venv-lowest/bin/python -m pytest -n 2 -q
 
 lock: | $(UV)
 	$(LOCK) --upgrade --extra test -o locks/test.txt
@@ -87,4 +88,4 @@ lint: $(BENCH_STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 
 clean:
-	rm -rf $(VENV) .venv-latest .venv-lowest $(UV_HOME) .numba-cache comotion-report .pytest_cache
+	rm -rf $(VENV) .venv-latest .venv-lowest $(UV_HOME) .numba-cache* comotion-report .pytest_cache
