@@ -25,8 +25,11 @@ from ._coupling import CouplingTerm
 from ._dmp import DMP
 from ._stability import INTEGRATORS, STABILITY_MARGIN, plan_sub_steps, stable_step_bound
 from ._time_dmp import TimeDMP, sigmoid_phase
+from ._trajectories import minimum_jerk, sample_times
 
 __all__ = [
+    "minimum_jerk",
+    "sample_times",
     "DMP",
     "INTEGRATORS",
     "STABILITY_MARGIN",

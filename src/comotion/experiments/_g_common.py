@@ -14,28 +14,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..coupling import CooperativePoseDMP, CouplingILC, EpochRecord, LearnedCouplingTerm
-from ..dmp import DMP, CartesianDMP
+from ..dmp import DMP, CartesianDMP, minimum_jerk, sample_times
 from ._params import param
 
 __all__ = ["CouplingParams", "ObstacleParams", "PoseCouplingParams", "contact_learner",
            "cooperative_learner", "cooperative_pose_learner", "distance_errors", "imitated_dmp",
            "imitated_pose_dmp", "minimum_jerk", "rms", "sample_times", "stick_yaw_deg"]
-
-
-def sample_times(duration: float, dt: float) -> NDArray[np.float64]:
-    """0, dt, ..., duration (s)."""
-    return np.arange(int(round(duration / dt)) + 1) * dt
-
-
-def minimum_jerk(T: NDArray[np.float64], start: float, goal: float,
-                 duration: float | None = None) -> NDArray[np.float64]:
-    """Minimum-jerk path from ``start`` to ``goal`` (m), shape (n,), starting at ``T[0]``.
-
-    It takes ``duration`` s (default ``T[-1] - T[0]``) and holds ``goal`` after that.
-    """
-    span = float(T[-1] - T[0]) if duration is None else float(duration)
-    s = np.clip((T - T[0]) / span, 0.0, 1.0)
-    return start + (goal - start) * (10 * s**3 - 15 * s**4 + 6 * s**5)
 
 
 def imitated_dmp(T: NDArray[np.float64], Y: NDArray[np.float64], n_weights: int,

@@ -1,8 +1,8 @@
 """X-kitchen: the cooperative kitchen task end to end (the deliverable's Fig. 2.1).
 
 The central executive grounds ``fridge`` and ``table`` in what the stereo head saw during
-exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the kitchen
-skills of :mod:`comotion.experiments._kitchen`: gaze-guided grasps judged on the TRUE
+exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the skills of the
+kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided grasps judged on the TRUE
 hand-object error, a putdown at a target drawn from the grounded cluster, and the tray carried
 with the simulated person in MuJoCo by cooperative DMPs whose coupling term G's ILC learns
 across episodes. The person leaves the milk on the table before every episode and, in the
@@ -18,7 +18,7 @@ and handles during the tray approaches (the only moments at which it rates gazes
 plain entropy) and the handle grasp errors against the grasp tolerance.
 
 Beside them, the series ``hebbian_carry`` (same seed, in-process): the same episodes with K's
-Hebbian interaction learning as the carry's learner (:mod:`comotion.experiments._kitchen_carry`),
+Hebbian interaction learning as the carry's learner (:class:`comotion.tasks.kitchen.HebbianCarry`),
 its learning curve on the figure and its comparison with the ILC in the notes.
 
 Targets (chosen for this task, not by a paper): success rate >= 90 % over the episodes (20 in
@@ -33,28 +33,23 @@ from typing import Any
 import numpy as np
 
 from ..sim.mujoco import MujocoPlant
-from . import Check, ExperimentResult, RunContext, register
-from ._common_physics import open_plant
-from ._kitchen import (
-    CARRY_LEARNERS,
-    GOAL,
-    KITCHEN_REGIONS,
+from ..tasks.kitchen import (
+    SCENE,
     KitchenConfig,
     KitchenEpisode,
     KitchenEpisodes,
-    uniform_common_sense,
+    episodes_of,
+    kitchen_media,
 )
-from ._kitchen_carry import HebbianCarry, ILCCarry, run_carry
+from . import Check, ExperimentResult, RunContext, register
+from ._common_physics import open_plant
 from ._params import param
 from ._plotting import new_figure
 
-__all__ = ["CARRY_LEARNERS", "GOAL", "KITCHEN_REGIONS", "HebbianCarry", "ILCCarry", "KitchenConfig",
-           "KitchenEpisode", "KitchenEpisodes", "XKitchenParams", "run", "run_carry",
-           "run_episodes", "uniform_common_sense"]
+__all__ = ["XKitchenParams", "run"]
 
 SUCCESS_TARGET = 0.9
 FORCE_RATIO_TARGET = 0.2
-MOVED_EPISODE = 2  # the person always moves the milk in this episode (1-based)
 
 
 @dataclass(frozen=True)
@@ -70,26 +65,19 @@ class XKitchenParams:
     video: bool = True
 
 
-def run_episodes(config: KitchenConfig, n: int, seed: int) -> list[KitchenEpisode]:
-    """``n`` seeded kitchen episodes in-process (the person moves the milk in episode 2)."""
-    return _series(config, n, seed, None)[0]
-
-
 def _series(config: KitchenConfig, n: int, seed: int, ctx: RunContext | None
             ) -> tuple[list[KitchenEpisode], dict[str, Any]]:
     rng = np.random.default_rng(seed)
     person = KitchenEpisodes.make_person(config, rng)
-    plant = MujocoPlant("kitchen", person=person)
+    plant = MujocoPlant(SCENE, person=person)
     if ctx is None:
         runner = KitchenEpisodes(config, rng, plant=plant, person=person)
-        episodes = [runner.run_episode(move_milk=True if i + 1 == MOVED_EPISODE else None)
-                    for i in range(n)]
-        return episodes, runner.grounding_report()
+        return list(episodes_of(runner, n)), runner.grounding_report()
     with open_plant(plant, ctx) as (driven, _):
         runner = KitchenEpisodes(config, rng, plant=driven, person=person)
         episodes = []
-        for i in range(n):
-            episodes.append(runner.run_episode(move_milk=True if i + 1 == MOVED_EPISODE else None))
+        for i, episode in enumerate(episodes_of(runner, n)):
+            episodes.append(episode)
             ctx.progress(i + 1, n)
         return episodes, runner.grounding_report()
 
@@ -179,7 +167,7 @@ def run(params: XKitchenParams, ctx: RunContext) -> ExperimentResult:
     seed = int(ctx.rng.integers(2**31))
     series = _series(config, params.episodes, seed, ctx)
     main = _summary(series)
-    media = _media(series[0], config, seed) if params.video else {}
+    media = kitchen_media(series[0], config, seed) if params.video else {}
     n = params.ablation_episodes
     ablations = {
         "gaze_entropy": _summary(_series(replace(config, gaze_strategy="entropy"), n, seed,
@@ -217,10 +205,9 @@ def _hebbian_series(config: KitchenConfig, n: int, seed: int) -> dict[str, Any]:
     """The episodes of ``config`` (K's Hebbian carry) in-process, with what K's learner did."""
     rng = np.random.default_rng(seed)
     person = KitchenEpisodes.make_person(config, rng)
-    runner = KitchenEpisodes(config, rng, plant=MujocoPlant("kitchen", person=person),
+    runner = KitchenEpisodes(config, rng, plant=MujocoPlant(SCENE, person=person),
                              person=person)
-    episodes = [runner.run_episode(move_milk=True if i + 1 == MOVED_EPISODE else None)
-                for i in range(n)]
+    episodes = list(episodes_of(runner, n))
     carry = runner.carry
     dmp, sensors = carry.agent.dmp, carry.agent.sensors
     return {**_summary((episodes, runner.grounding_report())),
@@ -275,28 +262,6 @@ def _hebbian_note(main: dict[str, Any], hebbian: dict[str, Any]) -> str:
     higher = last > (ilc[-1][1] if same is None else same)
     return (note + (f" K ends above {reference}. Why:" if higher
                     else f" K ends at or below {reference};") + mechanism + learning)
-
-
-def _media(episodes: list[KitchenEpisode], config: KitchenConfig, seed: int
-           ) -> dict[str, bytes]:
-    """Key frames of the first and last episode's carry and a video of the last (GL only).
-
-    The replay's person follows the episodes' path with a new draw of their deviation."""
-    from ..render import Camera, gl_available, render_epochs
-
-    carried = [(i + 1, e.carry_commands) for i, e in enumerate(episodes)
-               if e.carry_commands is not None]
-    if not gl_available() or not carried:
-        return {}
-    shown = [carried[0], carried[-1]] if len(carried) > 1 else carried
-    rng = np.random.default_rng(seed)
-
-    def plant() -> MujocoPlant:
-        return MujocoPlant("kitchen", person=KitchenEpisodes.make_person(config, rng))
-
-    return render_epochs(plant, [c for _, c in shown],
-                         labels=[f"episode {i}" for i, _ in shown],
-                         camera=Camera((1.0, -0.35, 0.85), 2.8, -50.0, -28.0))
 
 
 def _notes(params: XKitchenParams, main: dict[str, Any], ablations: dict[str, Any],

@@ -28,9 +28,12 @@ class Ontology:
     ----------
     children : mapping of str to sequence of str
         ``{"food": ["drink", "bread"], "drink": ["milk"]}``; a label may have one parent only.
+    name : str
+        What the ontology is called in messages (``"kitchen"``); empty: unnamed.
     """
 
     children: Mapping[str, tuple[str, ...]]
+    name: str = ""
 
     def __post_init__(self) -> None:
         if not isinstance(self.children, Mapping):
@@ -48,7 +51,15 @@ class Ontology:
                         f"label {kid!r} has two parents: {parent[kid]!r} and {key!r}")
                 parent[kid] = key
         self._check_acyclic(clean, parent)
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"name must be a string, got {self.name!r}")
         object.__setattr__(self, "children", MappingProxyType(clean))
+        object.__setattr__(self, "name", self.name.strip())
+
+    @property
+    def title(self) -> str:
+        """``ontology 'kitchen'``, or ``the ontology`` when unnamed: how messages name it."""
+        return f"ontology {self.name!r}" if self.name else "the ontology"
 
     @staticmethod
     def _check_acyclic(children: Mapping[str, Sequence[str]], parent: Mapping[str, str]) -> None:
@@ -72,10 +83,11 @@ class Ontology:
     def from_dict(cls, data: Mapping[str, Any]) -> Ontology:
         if not isinstance(data, Mapping) or not isinstance(data.get("children"), Mapping):
             raise FileFormatError("an ontology file needs a 'children' mapping")
-        return cls(data["children"])
+        return cls(data["children"], str(data.get("name", "")))
 
     def to_dict(self) -> dict[str, Any]:
-        return {"children": {k: list(v) for k, v in self.children.items()}}
+        children = {k: list(v) for k, v in self.children.items()}
+        return {"children": children, **({"name": self.name} if self.name else {})}
 
     def descendants(self, label: str) -> frozenset[str]:
         """``label`` and every label below it (a leaf gives itself)."""
@@ -108,5 +120,5 @@ class Ontology:
         label = _norm(label)
         known = set(self.children) | {k for kids in self.children.values() for k in kids}
         if label not in known:
-            raise UnknownNameError(f"label {label!r} is not in the ontology")
+            raise UnknownNameError(f"label {label!r} is not in {self.title}")
         return label

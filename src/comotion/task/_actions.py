@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -9,13 +10,23 @@ from types import MappingProxyType
 from .._errors import InvalidInputError, UnknownNameError
 from ._outcomes import SkillCall, StepOutcome
 
-__all__ = ["BINDINGS", "ActionSpec", "ActionTable", "Skill"]
+__all__ = ["GROUNDED_BINDINGS", "ActionSpec", "ActionTable", "Skill"]
 
-BINDINGS = ("item", "location", "hand", "person")
-"""How a parameter is grounded: an ``item`` by its last sighting (position), a ``location`` by
-its grounded cluster (a target position drawn from it), a ``hand`` or ``person`` by name."""
+GROUNDED_BINDINGS = ("item", "location")
+"""The binding kinds the executive grounds in the world: an ``item`` by its last sighting
+(position), a ``location`` by its grounded cluster (a target position drawn from it). Every
+other kind (the kitchen's ``hand`` and ``person``) is bound by name to a constant the task
+declares (``Executive(..., constants={"hand": ("arms",)})``)."""
 
 Skill = Callable[[SkillCall], StepOutcome]
+_PDDL_NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
+
+
+def _kind_name(kind: object) -> str:
+    if not isinstance(kind, str) or not _PDDL_NAME.match(kind):
+        raise InvalidInputError(
+            f"parameters entries must be binding kinds (PDDL type names), got {kind!r}")
+    return kind
 
 
 def _action_name(name: object) -> str:
@@ -33,7 +44,8 @@ class ActionSpec:
     skill : callable
         ``skill(call: SkillCall) -> StepOutcome``.
     parameters : tuple of str
-        One of :data:`BINDINGS` per parameter of the PDDL action.
+        The binding kind (a PDDL type name: :data:`GROUNDED_BINDINGS` or a declared kind of
+        named constants) of each parameter of the PDDL action.
     """
 
     skill: Skill
@@ -45,11 +57,8 @@ class ActionSpec:
         if isinstance(self.parameters, str) or not isinstance(self.parameters, Sequence):
             raise InvalidInputError(
                 f"parameters must be a sequence of binding kinds, got {self.parameters!r}")
-        for kind in self.parameters:
-            if kind not in BINDINGS:
-                raise InvalidInputError(
-                    f"parameters entries must be one of {', '.join(BINDINGS)}, got {kind!r}")
-        object.__setattr__(self, "parameters", tuple(self.parameters))
+        kinds = tuple(_kind_name(kind) for kind in self.parameters)
+        object.__setattr__(self, "parameters", kinds)
 
 
 @dataclass(frozen=True)
@@ -73,15 +82,6 @@ class ActionTable:
                     f"entries[{name!r}] must be an ActionSpec, got {type(spec).__name__}")
             clean[_action_name(name)] = spec
         object.__setattr__(self, "entries", MappingProxyType(clean))
-
-    @classmethod
-    def kitchen(cls, pickup: Skill, putdown: Skill, handover: Skill) -> ActionTable:
-        """The table of the kitchen task domain (:func:`kitchen_task_domain`)."""
-        return cls({
-            "pickup": ActionSpec(pickup, ("item", "location", "hand")),
-            "putdown": ActionSpec(putdown, ("item", "location", "hand")),
-            "handover": ActionSpec(handover, ("item", "hand", "person")),
-        })
 
     def with_action(self, name: str, skill: Skill, parameters: Sequence[str]) -> ActionTable:
         """A new table that also maps ``name`` to ``skill`` (replacing an entry of that name)."""

@@ -1,8 +1,8 @@
 """The task domain: its PDDL signature (read with unified-planning), problems and effects.
 
-A domain's types must derive from the binding kinds ``item``, ``location``, ``hand`` and
-``person`` (:data:`BINDINGS`), so every problem object is grounded one of those ways; effects
-and preconditions must be plain STRIPS (atoms, negated atoms), so the executive can follow the
+Every type's root is a binding kind (``item`` and ``location`` are grounded in the world, any
+other root names constants the task declares, see :data:`GROUNDED_BINDINGS`; the executive
+checks that each root is one it can bind); effects and preconditions must be plain STRIPS (atoms, negated atoms), so the executive can follow the
 state of the world through the executed steps and check each step before commanding it.
 """
 
@@ -11,25 +11,18 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from importlib import resources
 from types import MappingProxyType
 from typing import Any
 
 from .._errors import InvalidInputError
 from ..spatial import PlanStep, solve
-from ._actions import BINDINGS
 
-__all__ = ["DomainAction", "Fact", "TaskDomain", "kitchen_task_domain"]
+__all__ = ["DomainAction", "Fact", "TaskDomain", "check_pddl_name"]
 
 Fact = tuple[str, ...]
 """A ground atom, predicate first: ``("at", "milk", "fridge")``."""
 
 _NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
-
-
-def kitchen_task_domain() -> str:
-    """The PDDL kitchen task domain (pickup, putdown, handover) shipped with comotion."""
-    return resources.files("comotion.task").joinpath("data/kitchen_task.pddl").read_text()
 
 
 def check_pddl_name(what: str, name: Any) -> str:
@@ -70,7 +63,9 @@ class TaskDomain:
     name : str
         The domain name.
     predicates : mapping
-        Predicate -> binding kind of each argument.
+        Predicate -> binding kind (root type) of each argument.
+    kinds : tuple of str
+        The binding kinds (root types) of the domain, sorted.
     actions : mapping
         Action name -> :class:`DomainAction`.
     constants : mapping
@@ -87,9 +82,13 @@ class TaskDomain:
     constants: Mapping[str, str]
     model: Any
 
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        return tuple(sorted({_kind(t) for t in self.model.user_types}))
+
     @classmethod
     def parse(cls, pddl: str) -> TaskDomain:
-        """Read ``pddl`` with unified-planning and check that the executive can run it."""
+        """Read ``pddl`` with unified-planning and check that the executive can follow it."""
         if not isinstance(pddl, str) or not pddl.strip():
             raise InvalidInputError(f"domain must be PDDL text, got {pddl!r}")
         from unified_planning.io import PDDLReader
@@ -101,18 +100,11 @@ class TaskDomain:
         except Exception as error:  # the reader raises several unrelated types
             raise InvalidInputError(
                 f"domain is not valid PDDL: {' '.join(str(error).split())}") from None
-        for user_type in problem.user_types:
-            _kind(user_type)
         predicates = {f.name: tuple(_kind(p.type) for p in f.signature) for f in problem.fluents}
         actions = {a.name: _action(a) for a in problem.actions}
         constants = {o.name: _kind(o.type) for o in problem.all_objects}
         return cls(pddl, problem.name, MappingProxyType(predicates), MappingProxyType(actions),
                    MappingProxyType(constants), problem)
-
-    @classmethod
-    def kitchen(cls) -> TaskDomain:
-        """The shipped kitchen task domain."""
-        return cls.parse(kitchen_task_domain())
 
     def problem(self, objects: Mapping[str, Iterable[str]], init: Iterable[Fact],
                 goal: Iterable[Fact]) -> str:
@@ -177,12 +169,10 @@ def _atom(fact: Fact) -> str:
 
 
 def _kind(user_type: Any) -> str:
+    """The binding kind of ``user_type``: the root of its type hierarchy."""
     root = user_type
     while root.father is not None:
         root = root.father
-    if root.name not in BINDINGS:
-        raise InvalidInputError(
-            f"domain type {user_type.name!r} must derive from one of {', '.join(BINDINGS)}")
     return str(root.name)
 
 

@@ -2,7 +2,8 @@
 
 Bottom-up it turns what is known into a PDDL world state: location symbols are grounded in the
 support locations of the object-location memory with common sense (S4), and every seen object
-is ``at`` the grounded location its last sighting falls in. Top-down it turns each plan step
+is placed (the task's placement predicate, by default ``at``) at the grounded location its last
+sighting falls in; the task's declared initial facts hold besides. Top-down it turns each plan step
 into a :class:`SkillCall` whose parameters are grounded (an item by its last sighting, a
 location by its cluster and a target drawn from it) and commands the skill of the
 :class:`ActionTable`. A step is never commanded with an ungrounded constant: the episode ends
@@ -17,14 +18,18 @@ preconditions no longer hold in what was seen, or a goal not reached makes it re
 The grounding is computed once per episode. The object-location memory (long-term) receives
 the sightings of the objects of successful ``pickup``/``putdown`` steps, as observations of
 those support actions, and so shapes the grounding of later episodes; other sightings are not
-support experience and update the working memory only. Every hand is taken to be free when an
-episode starts.
+support experience and update the working memory only.
+
+Nothing of a domain is built in: the task declares its domain, the constants of its binding
+kinds other than ``item`` and ``location`` (the kitchen's hands and person), the facts true when
+an episode starts, and the failure kinds its skills report besides ``skill_failed``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -39,10 +44,11 @@ from ..spatial import (
     ground,
 )
 from ..validation import check_choice, check_int, check_number
-from ._actions import ActionTable
+from ._actions import GROUNDED_BINDINGS, ActionTable
 from ._domain import Fact, TaskDomain, check_pddl_name
 from ._goals import parse_goal
-from ._outcomes import GroundedConstant, Sighting, SkillCall, StepOutcome
+from ._outcomes import STANDARD_FAILURES, GroundedConstant, Sighting, SkillCall, StepOutcome, \
+    check_kind
 
 __all__ = ["DEFAULT_MAX_REPLANS", "STATUSES", "EpisodeResult", "Executive", "StepRecord"]
 
@@ -117,10 +123,21 @@ class Executive:
         P_L(location | object) for the grounding.
     symbols : sequence of str
         Location symbols to ground, e.g. ``("fridge", "table")``.
-    domain : str, optional
-        PDDL domain text (default: :func:`kitchen_task_domain`).
-    hands, persons : sequence of str
-        Hand and person constants of every problem.
+    domain : str or TaskDomain
+        The task's PDDL domain (text or parsed).
+    constants : mapping of str to sequence of str
+        Binding kind -> the constants of that kind in every problem, for each kind of the
+        domain other than ``item`` and ``location`` (``{"hand": ("arms",), "person":
+        ("partner",)}``); bound by name.
+    initial_facts : sequence of sequence of str
+        Atoms true when every episode starts (``[("free", "arms")]``), checked against the
+        domain's predicates.
+    failures : sequence of str
+        Failure kinds the task's skills report besides ``"skill_failed"``
+        (:data:`STANDARD_FAILURES`); a skill reporting another kind raises.
+    placement : str or None
+        Predicate ``(placement ?x - item ?y - location)`` that says where a seen object is
+        (default ``"at"``); None: sightings place nothing in the world state.
     max_replans : int
         Re-plans allowed per episode (>= 0), default :data:`DEFAULT_MAX_REPLANS`.
     method : str
@@ -136,11 +153,13 @@ class Executive:
         actions: ActionTable,
         memory: ObjectLocationMemory,
         common_sense: CommonSense,
-        symbols: Sequence[str] = ("fridge", "table"),
+        symbols: Sequence[str],
         *,
-        domain: str | None = None,
-        hands: Sequence[str] = ("left", "right"),
-        persons: Sequence[str] = ("partner",),
+        domain: str | TaskDomain,
+        constants: Mapping[str, Sequence[str]] | None = None,
+        initial_facts: Sequence[Sequence[str]] = (),
+        failures: Sequence[str] = (),
+        placement: str | None = "at",
         max_replans: int = DEFAULT_MAX_REPLANS,
         method: str = "runnalls",
         max_deviation: float = 0.4,
@@ -152,13 +171,16 @@ class Executive:
             if not isinstance(value, kind):
                 raise InvalidInputError(
                     f"{name} must be a {kind.__name__}, got {type(value).__name__}")
-        self.domain = TaskDomain.kitchen() if domain is None else TaskDomain.parse(domain)
+        self.domain = domain if isinstance(domain, TaskDomain) else TaskDomain.parse(domain)
+        if isinstance(symbols, str):
+            raise InvalidInputError(f"symbols must be a sequence of names, got {symbols!r}")
         self.symbols = tuple(common_sense.location_name(check_pddl_name("symbols entries", s))
                              for s in symbols)
         if not self.symbols:
             raise InvalidInputError("symbols must name at least one location")
-        self.hands = tuple(check_pddl_name("hands entries", h) for h in hands)
-        self.persons = tuple(check_pddl_name("persons entries", p) for p in persons)
+        self.constants = _constants(constants)
+        self.failures = _failures(failures)
+        self.placement = None if placement is None else check_pddl_name("placement", placement)
         self.max_replans = check_int("max_replans", max_replans, minimum=0)
         self.max_deviation = check_number("max_deviation", max_deviation, minimum=0.0,
                                           exclusive_minimum=True)
@@ -171,14 +193,65 @@ class Executive:
         self.actions = actions
         self.memory = memory
         self.common_sense = common_sense
+        self._check_domain()
+        self.initial_facts = tuple(self._initial_fact(f) for f in initial_facts)
         self._check_table()
+
+    @property
+    def hands(self) -> tuple[str, ...]:
+        """The declared constants of kind ``hand`` (none when the task has no hands)."""
+        return self.constants.get("hand", ())
+
+    @property
+    def persons(self) -> tuple[str, ...]:
+        """The declared constants of kind ``person``."""
+        return self.constants.get("person", ())
+
+    def _check_domain(self) -> None:
+        domain = self.domain
+        bound = {*GROUNDED_BINDINGS, *self.constants, *domain.constants.values()}
+        for kind in domain.kinds:
+            if kind not in bound:
+                raise InvalidInputError(
+                    f"domain {domain.name!r} has binding kind {kind!r} but no constants of it:"
+                    f" declare them (constants={{{kind!r}: (...)}}) or derive the type from"
+                    f" item or location")
+        if self.placement is not None and domain.predicates.get(self.placement) != (
+                "item", "location"):
+            raise InvalidInputError(
+                f"domain {domain.name!r} must declare ({self.placement} ?x - item"
+                " ?y - location), the placement predicate sightings ground, or the executive"
+                " be given placement=None")
+
+    def _initial_fact(self, fact: Sequence[str]) -> Fact:
+        if isinstance(fact, str) or not isinstance(fact, Sequence) or not fact:
+            raise InvalidInputError(
+                f"initial_facts entries must be (predicate, argument, ...), got {fact!r}")
+        atom = tuple(check_pddl_name("initial_facts entries", word) for word in fact)
+        kinds = self.domain.predicates.get(atom[0])
+        if kinds is None:
+            raise UnknownNameError(
+                f"initial fact ({' '.join(atom)}) names predicate {atom[0]!r}, which domain"
+                f" {self.domain.name!r} does not declare; its predicates:"
+                f" {sorted(self.domain.predicates)}")
+        if len(kinds) != len(atom) - 1:
+            raise InvalidInputError(
+                f"initial fact ({' '.join(atom)}) must have {len(kinds)} argument(s) {kinds}")
+        for kind, arg in zip(kinds, atom[1:], strict=True):
+            known = self.known(kind)
+            if kind != "item" and arg not in known:
+                raise UnknownNameError(
+                    f"initial fact ({' '.join(atom)}) names unknown {kind} {arg!r};"
+                    f" known: {sorted(known)}")
+        return atom
+
+    def known(self, kind: str) -> set[str]:
+        """The constants of binding kind ``kind``: declared, domain constants, location symbols."""
+        names = set(self.symbols) if kind == "location" else set(self.constants.get(kind, ()))
+        return names | {c for c, k in self.domain.constants.items() if k == kind}
 
     def _check_table(self) -> None:
         domain = self.domain
-        if domain.predicates.get("at") != ("item", "location"):
-            raise InvalidInputError(
-                f"domain {domain.name!r} must declare (at ?x - item ?y - location),"
-                " the predicate sightings ground")
         for name in self.actions.names:
             if name not in domain.actions:
                 raise UnknownNameError(
@@ -220,10 +293,11 @@ class Executive:
         if isinstance(seen, Sighting) or not all(isinstance(s, Sighting) for s in seen):
             raise InvalidInputError("seen must be a sequence of Sighting objects")
         labels = {check_pddl_name("seen labels", s.label) for s in seen}
+        named = {name: kind for kind, names in self.constants.items() for name in names}
         for label in sorted(labels):
-            if label in self.symbols or label in self.hands or label in self.persons:
-                raise InvalidInputError(
-                    f"seen label {label!r} is also a location, hand or person constant")
+            if label in self.symbols or label in named:
+                kind = "location" if label in self.symbols else named[label]
+                raise InvalidInputError(f"seen label {label!r} is also a {kind} constant")
         facts = parse_goal(goal, ontology=self.memory.ontology, objects=labels)
         facts = tuple(dict.fromkeys(self._canonical(fact) for fact in facts))
         self._check_goal(facts, labels)
@@ -238,14 +312,8 @@ class Executive:
                            else arg for kind, arg in zip(kinds, fact[1:], strict=True)))
 
     def _check_goal(self, goal: tuple[Fact, ...], seen: set[str]) -> None:
-        known = {
-            "item": seen | set(self.memory.labels),
-            "location": set(self.symbols),
-            "hand": set(self.hands),
-            "person": set(self.persons),
-        }
-        for kind, names in known.items():
-            names.update(c for c, k in self.domain.constants.items() if k == kind)
+        known = {kind: self.known(kind) for kind in self.domain.kinds}
+        known.setdefault("item", set()).update(seen | set(self.memory.labels))
         for fact in goal:
             predicate, args = fact[0], fact[1:]
             kinds = self.domain.predicates.get(predicate)
@@ -261,6 +329,27 @@ class Executive:
                     what = "object" if kind == "item" else kind
                     raise UnknownNameError(
                         f"goal names unknown {what} {arg!r}; known: {sorted(known[kind])}")
+
+    def not_grounded(self, grounding: Grounding | None) -> list[str]:
+        """Why requested symbols are not grounded (one line each reason; none when all are)."""
+        memory, ontology = self.memory, self.memory.ontology
+        explored = [label for label in memory.labels if ontology.matches(self.explored, label)]
+        if grounding is None:
+            if not memory.labels:
+                return ["no location grounded: the memory holds no pickup or putdown observation"]
+            return [f"no location grounded: none of the memory's labels {list(memory.labels)} is"
+                    f" {self.explored!r} or below it in {ontology.title}"]
+        missing = [s for s in self.symbols
+                   if s not in grounding.constants and s not in grounding.ambiguous]
+        if not missing:
+            return []
+        known = [label for label in explored if label in self.common_sense.objects]
+        source = self.common_sense.source or "common sense"
+        if not known:
+            return [f"not grounded: {missing}: {source} knows none of the explored labels"
+                    f" {explored}; it knows {list(self.common_sense.objects)}"]
+        return [f"not grounded: {missing}: no cluster of the explored observations (labels"
+                f" {known} known to {source}) is most probably one of them"]
 
     def grounding(self) -> Grounding | None:
         """The symbols grounded in the support observations of every ``explored`` object.
@@ -286,7 +375,7 @@ class _Episode:
         self.rng = rng
         self.grounding = executive.grounding()
         self.sightings: dict[str, Sighting] = {}
-        self.facts: frozenset[Fact] = frozenset(("free", h) for h in executive.hands)
+        self.facts: frozenset[Fact] = frozenset(executive.initial_facts)
         self.steps: list[StepRecord] = []
         self.log: list[str] = []
         self.plan: tuple[PlanStep, ...] = ()
@@ -294,6 +383,7 @@ class _Episode:
     def run(self, seen: Sequence[Sighting]) -> EpisodeResult:
         grounded = [] if self.grounding is None else sorted(self.grounding.constants)
         self.log.append(f"grounded locations: {grounded}")
+        self.log.extend(self.executive.not_grounded(self.grounding))
         if self.grounding is not None and self.grounding.further_clusters:
             several = {s: self.grounding.clusters_of(s) for s in self.grounding.further_clusters}
             self.log.append(f"locations grounded in several clusters: {several}")
@@ -379,8 +469,9 @@ class _Episode:
         items = {a for f in self.facts | set(self.goal) for a, kind
                  in zip(f[1:], self.domain.predicates[f[0]], strict=True) if kind == "item"}
         objects = {"item": sorted(items | set(self.sightings)), "location": self.locations(),
-                   "hand": self.executive.hands, "person": self.executive.persons}
-        return objects, self.facts, self.goal
+                   **self.executive.constants}
+        kinds = set(self.domain.kinds)
+        return {k: v for k, v in objects.items() if k in kinds}, self.facts, self.goal
 
     def goal_holds(self) -> bool:
         return set(self.goal) <= self.facts
@@ -399,9 +490,10 @@ class _Episode:
             if not place_objects:
                 self.log.append(f"{action} of {label} at {np.round(sighting.mean, 3).tolist()} m")
                 continue
-            facts = {f for f in self.facts if not (f[0] == "at" and f[1] == label)}
-            if place is not None:
-                facts.add(("at", label, place))
+            predicate = self.executive.placement
+            facts = {f for f in self.facts if not (f[0] == predicate and f[1] == label)}
+            if place is not None and predicate is not None:
+                facts.add((predicate, label, place))
             self.facts = frozenset(facts)
             self.log.append(f"saw {label} at {np.round(sighting.mean, 3).tolist()} m:"
                             f" {place or 'no grounded location'}")
@@ -423,7 +515,7 @@ class _Episode:
             assert self.grounding is not None
             target = self.grounding.sample_position(name, self.rng)
             return GroundedConstant(name, kind, target, self.grounding.cluster_of(name))
-        known = self.executive.hands if kind == "hand" else self.executive.persons
+        known = self.executive.constants.get(kind, ())
         if name not in known and name not in self.domain.constants:
             raise _RefusalError(f"{kind} {name!r} is not one of {list(known)}")
         return GroundedConstant(name, kind)
@@ -436,6 +528,10 @@ class _Episode:
             raise InvalidInputError(
                 f"the skill of {step.action!r} must return a StepOutcome,"
                 f" got {type(outcome).__name__}")
+        if outcome.failure is not None and outcome.failure not in self.executive.failures:
+            raise InvalidInputError(
+                f"the skill of {step.action!r} reported failure {outcome.failure!r}, which the"
+                f" task does not declare; declared: {', '.join(self.executive.failures)}")
         for sighting in outcome.sightings:  # all checked before any of them changes the state
             check_pddl_name("sighting labels", sighting.label)
         self.steps.append(StepRecord(call, outcome))
@@ -451,3 +547,39 @@ class _Episode:
             action = step.action if own and step.action in SUPPORT_ACTIONS else None
             self.see([sighting], action, place_objects=not own)
         return outcome.success
+
+
+def _constants(constants: Mapping[str, Sequence[str]] | None) -> Mapping[str, tuple[str, ...]]:
+    if constants is None:
+        return MappingProxyType({})
+    if not isinstance(constants, Mapping):
+        raise InvalidInputError(
+            f"constants must map binding kinds to names, got {type(constants).__name__}")
+    clean: dict[str, tuple[str, ...]] = {}
+    for kind, names in constants.items():
+        kind = check_pddl_name("constants keys", kind)
+        if kind in GROUNDED_BINDINGS:
+            raise InvalidInputError(
+                f"constants must not declare {kind!r}: the executive grounds"
+                f" {' and '.join(GROUNDED_BINDINGS)} in the world")
+        if isinstance(names, str) or not isinstance(names, Sequence):
+            raise InvalidInputError(f"constants[{kind!r}] must be a sequence of names,"
+                                    f" got {names!r}")
+        clean[kind] = tuple(check_pddl_name(f"constants[{kind!r}] entries", n) for n in names)
+    return MappingProxyType(clean)
+
+
+def _failures(failures: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(failures, str) or not isinstance(failures, Sequence):
+        raise InvalidInputError(f"failures must be a sequence of kinds, got {failures!r}")
+    own = [kind for kind in STANDARD_FAILURES if kind != "skill_failed"]
+    declared = ["skill_failed"]
+    for kind in failures:
+        check_kind("failures entries", kind)
+        if kind in own:
+            raise InvalidInputError(
+                f"failures entries must not be {', '.join(own)}: the executive reports those"
+                f" itself, got {kind!r}")
+        if kind not in declared:
+            declared.append(kind)
+    return tuple(declared)

@@ -88,7 +88,8 @@ def _expand(word: str, ontology: Ontology, objects: Collection[str]) -> list[str
         ontology.check_known(word)
     except UnknownNameError:
         raise UnknownNameError(
-            f"goal names unknown object {word!r}; seen objects: {seen}") from None
+            f"goal names unknown object {word!r}: neither seen nor a label of"
+            f" {ontology.title}; seen objects: {seen}") from None
     if word not in ontology.children:  # an instance: the executive decides if it is grounded
         return [word]
     matching = [o for o in seen if ontology.matches(word, o)]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,11 +12,24 @@ from .._errors import InvalidInputError
 from ..spatial import PlanStep
 from ..validation import check_array
 
-__all__ = ["FAILURES", "GroundedConstant", "Sighting", "SkillCall", "StepOutcome"]
+__all__ = ["STANDARD_FAILURES", "GroundedConstant", "Sighting", "SkillCall", "StepOutcome",
+           "check_kind"]
 
-FAILURES = ("object_not_found", "grasp_missed", "force_limit")
-"""Failure kinds a skill may report: the object is not where the memory says, the grasp
-missed, a force limit tripped."""
+STANDARD_FAILURES = ("ungrounded", "ambiguous", "no_plan", "skill_failed")
+"""Failure kinds every task has: a goal or step constant without grounding, a goal location
+common sense cannot tell from another, no plan exists, a skill failed (for no more specific
+reason). A task declares its own further kinds (``grasp_missed``, ``force_limit`` ...) and the
+:class:`~comotion.task.Executive` accepts from a skill only ``skill_failed`` and those."""
+
+_KIND = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def check_kind(what: str, kind: object) -> str:
+    """``kind`` if it is a kind name (lower case letters, digits and ``_``), else raise."""
+    if not isinstance(kind, str) or not _KIND.match(kind):
+        raise InvalidInputError(
+            f"{what} must be a name of lower case letters, digits and _, got {kind!r}")
+    return kind
 
 
 def _label(value: object, what: str) -> str:
@@ -62,7 +76,8 @@ class StepOutcome:
     Parameters
     ----------
     failure : str or None
-        ``None`` on success, else one of :data:`FAILURES`.
+        ``None`` on success, else a failure kind: ``"skill_failed"`` or one the task declared
+        (:data:`STANDARD_FAILURES`; the executive checks it).
     sightings : tuple of Sighting
         Objects seen during the step; the executive updates its memories from them.
     message : str
@@ -74,9 +89,8 @@ class StepOutcome:
     message: str = ""
 
     def __post_init__(self) -> None:
-        if self.failure is not None and self.failure not in FAILURES:
-            raise InvalidInputError(
-                f"failure must be None or one of {', '.join(FAILURES)}, got {self.failure!r}")
+        if self.failure is not None:
+            check_kind("failure", self.failure)
         sightings = tuple(self.sightings)
         for sighting in sightings:
             if not isinstance(sighting, Sighting):
@@ -100,7 +114,8 @@ class GroundedConstant:
     name : str
         The PDDL constant, e.g. ``"fridge"``.
     kind : str
-        Its binding kind (``"item"``, ``"location"``, ``"hand"``, ``"person"``).
+        Its binding kind: ``"item"``, ``"location"`` or a kind of named constants the task
+        declared (the kitchen's ``"hand"`` and ``"person"``).
     position : ndarray of shape (3,) or None
         m: the last sighting of an item, or a target drawn from a location's grounded cluster.
     cluster : int or None

@@ -48,15 +48,24 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from .._errors import ComotionError, ConvergenceError, InvalidInputError
-from ..coupling import CouplingILC, LearnedCouplingTerm, MeasuredForce
-from ..dmp import TimeDMP
-from ..interaction import InteractiveAgent
-from ..sim import Measurement
-from ..validation import check_array, check_int, check_number
-from ._g_common import CouplingParams, cooperative_learner, imitated_dmp
+from ..._errors import ComotionError, ConvergenceError, InvalidInputError
+from ...coupling import CooperativeDMP, CouplingILC, LearnedCouplingTerm, MeasuredForce
+from ...dmp import DMP, TimeDMP
+from ...interaction import InteractiveAgent
+from ...sim import Measurement
+from ...validation import check_array, check_int, check_number
 
-__all__ = ["CarryLearner", "CarryPath", "HebbianCarry", "ILCCarry", "arm_view", "run_carry"]
+__all__ = ["CarryGains", "CarryLearner", "CarryPath", "HebbianCarry", "ILCCarry", "arm_view",
+           "run_carry"]
+
+class CarryGains(Protocol):
+    """The G-paper gains of the ILC carry (:class:`~comotion.tasks.kitchen.KitchenConfig`)."""
+
+    c: float  # velocity-level coupling gain
+    c2: float  # acceleration-level coupling gain, s
+    q: float  # ILC forgetting factor Q
+    l: float  # ILC learning gain L
+
 
 CM = 100.0  # cm per m: the K agents' length unit
 
@@ -147,7 +156,7 @@ class ILCCarry:
     path : CarryPath
         The x-y of each tool is imitated by a DMP (``n_weights`` weights per dimension); z is
         commanded from the path.
-    params : CouplingParams
+    params : CarryGains
         The coupling gains ``c``, ``c2`` (s) and the ILC's ``q`` and ``l``.
     n_weights, n_basis : int
         Weights of each imitated DMP per dimension and RBFs of each learned F_c.
@@ -155,18 +164,20 @@ class ILCCarry:
         Whether :meth:`finish` runs the ILC update (False: F_c stays zero).
     """
 
-    def __init__(self, path: CarryPath, params: CouplingParams, *, n_weights: int,
+    def __init__(self, path: CarryPath, params: CarryGains, *, n_weights: int,
                  n_basis: int, learning: bool = True) -> None:
         self.path, self.learning = path, bool(learning)
         T = path.T
         self.learners: list[CouplingILC] = []
         for arm in range(2):
             xy = np.ascontiguousarray(path.positions[:, arm, :2])
-            dmp = imitated_dmp(T, xy, n_weights)
+            dmp = DMP(2, float(T[-1] - T[0]), float(T[1] - T[0]), n_weights).imitate(
+                T, xy, allow_final_velocity=True)  # the carry ends in motion only if imitated so
             learned = LearnedCouplingTerm(2, n_basis, float(T[-1]), dmp.alpha_x,
                                           multiply_by_phase=False)
-            self.learners.append(cooperative_learner(dmp, MeasuredForce(1, 2), params,
-                                                     learned=learned))
+            coupled = CooperativeDMP(dmp, MeasuredForce(1, 2), c=params.c, c2=params.c2,
+                                     learned=learned)
+            self.learners.append(CouplingILC(coupled, q=params.q, l=params.l))
         self._j = 0
 
     def start(self) -> NDArray[np.float64]:

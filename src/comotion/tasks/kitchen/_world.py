@@ -1,7 +1,7 @@
 """The cooperative kitchen task end to end: the skills of the central executive in the kitchen.
 
-This module composes sim, robot and science (it is the one place allowed to): the executive
-core (:mod:`comotion.task`) stays pure and calls the skills below through its action table.
+This module composes sim, gaze and science: the executive core (:mod:`comotion.task`) knows no
+kitchen and calls the skills below through the kitchen's action table.
 
 The kitchen (scene file ``kitchen``) has a table in front of two LWR arms, a fridge with three
 shelves to the front right, Table I objects (milk, juice, cup) and a tray with two handles. The
@@ -44,11 +44,12 @@ What an episode does (:class:`KitchenEpisodes`):
    a cooperative DMP coupled to its wrist force in x, y, with the coupling term F_c learned by
    G's ILC across episodes (one ILC epoch per episode); with ``carry_learner = "hebbian"`` the
    robot is instead K's interactive agent on the net x-y wrist force, learning its interaction
-   weights by the Hebbian rule (:mod:`comotion.experiments._kitchen_carry`, where its gains
-   ``hebbian_mass`` and ``hebbian_rate`` are chosen). The person follows their own path (a
-   lift and a shift towards them) with a random offset and timing per episode. The step fails
-   with ``force_limit`` when the peak wrist force exceeds ``force_limit``, the plant refuses
-   a command (out of reach, safety limit) or K's weights diverge.
+   weights by the Hebbian rule (the kitchen's carry module, where its gains ``hebbian_mass``
+   and ``hebbian_rate`` are chosen). The person follows their own path (a lift and a shift
+   towards them) with a random offset and timing per episode. The step fails with
+   ``force_limit`` when the peak wrist force exceeds ``force_limit``, with
+   ``command_refused`` when the plant refuses a command (out of reach, safety limit) and with
+   ``learner_diverged`` when K's weights diverge.
 
 Chosen, not given: every geometry number (the scene file), the demonstrated carry (handles
 from z = 0.80 m up to 0.95 m and 10 cm towards the person in ``carry_s``), the person's
@@ -76,18 +77,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._errors import ConvergenceError, InvalidInputError, SafetyError
-from ..gaze import HeadEye, PinholeCamera, StereoLocaliser
-from ..sim.gaze_scene import PouringConfig, run_pouring_trial
-from ..sim.mujoco import MujocoPlant, PersonImpedance
-from ..spatial import CommonSense, ObjectLocationMemory, Ontology, Region
-from ..task import ActionTable, EpisodeResult, Executive, Sighting, SkillCall, StepOutcome
-from ..validation import check_choice, check_int, check_number, check_probability
-from ._g_common import minimum_jerk, sample_times
-from ._kitchen_carry import CarryLearner, CarryPath, HebbianCarry, ILCCarry, run_carry
+from ..._errors import ConvergenceError, InvalidInputError, SafetyError
+from ...dmp import minimum_jerk, sample_times
+from ...gaze import HeadEye, PinholeCamera, StereoLocaliser
+from ...sim.gaze_scene import PouringConfig, run_pouring_trial
+from ...sim.mujoco import MujocoPlant, PersonImpedance
+from ...spatial import CommonSense, ObjectLocationMemory, Region
+from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome
+from ...validation import check_choice, check_int, check_number, check_probability
+from ._carry import CarryLearner, CarryPath, HebbianCarry, ILCCarry, run_carry
+from ._domain import GOAL, kitchen_action_table, kitchen_executive, kitchen_ontology
 
-__all__ = ["GOAL", "KITCHEN_REGIONS", "NECK", "KitchenConfig", "KitchenEpisode",
-           "KitchenEpisodes", "kitchen_ontology", "uniform_common_sense"]
+__all__ = ["CARRY_LEARNERS", "HANDLES", "KITCHEN_REGIONS", "NECK", "SCENE", "KitchenConfig",
+           "KitchenEpisode", "KitchenEpisodes", "uniform_common_sense"]
+
+SCENE = "kitchen"
+"""The kitchen's MuJoCo scene (``comotion sim inspect kitchen``)."""
 
 NECK = np.array([0.1, 0.0, 1.35])
 """World position of the head's neck joints (origin of the head-eye model's torso frame), m."""
@@ -100,7 +105,6 @@ KITCHEN_REGIONS: Mapping[str, Region] = MappingProxyType({
 
 EXPLORED = MappingProxyType({"beer": 0.8, "juice": 0.8, "milk": 0.7, "bread": 0.1, "cup": 0.1})
 """Table I objects of the scene and the probability that exploration puts each in the fridge."""
-GOAL = "(and (at milk fridge) (has partner tray))"
 HANDLES = np.array([[0.7, 0.4, 0.8], [0.7, -0.4, 0.8]])  # tool positions holding the tray, m
 TRAY_ORIGIN = np.array([0.85, 0.0, 0.8])
 PERSON_SITE = np.array([0.15, 0.0, 0.0])  # tray frame, m
@@ -185,7 +189,7 @@ class KitchenEpisode:
     tray_error : float
         Distance of the tray's far edge from the person's wanted end point, m (nan: no carry).
     milk_position : ndarray, shape (3,)
-        True final milk position, m.
+        True final milk position, m (nan: handed over).
     carry_commands : ndarray, shape (n, 2, 3) or None
         The tools' commanded positions of the last carry, m (row 0: the start), for a replay.
     handle_errors : tuple of float
@@ -209,13 +213,6 @@ class KitchenEpisode:
     carry_commands: NDArray[np.float64] | None = None
     handle_errors: tuple[float, ...] = ()
     acuity_silenced: tuple[float, float] = (math.nan, math.nan)
-
-
-def kitchen_ontology() -> Ontology:
-    """The kitchen ontology of :mod:`comotion.spatial` with the tray as kitchenware."""
-    children = dict(Ontology.kitchen().children)
-    children["kitchenware"] = (*children["kitchenware"], "tray")
-    return Ontology(children)
 
 
 def uniform_common_sense(common_sense: CommonSense) -> CommonSense:
@@ -258,7 +255,7 @@ class KitchenEpisodes:
         self.carry = self._carry_setup()
         if plant is None:
             person = self.make_person(config, rng)
-            plant = MujocoPlant("kitchen", person=person)
+            plant = MujocoPlant(SCENE, person=person)
         if not math.isclose(float(getattr(plant, "dt", CONTROL_DT)), CONTROL_DT):
             raise InvalidInputError(f"plant must run at dt = {CONTROL_DT} s, got {plant.dt}")
         self.plant, self.person = plant, person
@@ -270,10 +267,9 @@ class KitchenEpisodes:
         common = CommonSense.table_i()
         if config.uniform_common_sense:
             common = uniform_common_sense(common)
-        self.executive = Executive(ActionTable.kitchen(self._pickup, self._putdown,
-                                                       self._handover),
-                                   self.memory, common, ("fridge", "table"), hands=("arms",),
-                                   max_replans=config.max_replans)
+        self.executive = kitchen_executive(
+            kitchen_action_table(self._pickup, self._putdown, self._handover), self.memory,
+            common, ("fridge", "table"), hands=("arms",), max_replans=config.max_replans)
         self.held: dict[str, str] = {}
         self._episode: dict[str, Any] = {}
 
@@ -423,9 +419,9 @@ class KitchenEpisodes:
         try:
             log = run_carry(self.carry, self.plant)
         except (SafetyError, InvalidInputError) as error:  # the plant refused a command
-            return StepOutcome("force_limit", (), f"carry stopped: {error}")
+            return StepOutcome("command_refused", (), f"carry stopped: {error}")
         except ConvergenceError as error:  # K's weights diverged (restored, learning stopped)
-            return StepOutcome("force_limit", (), f"carry stopped: {error}")
+            return StepOutcome("learner_diverged", (), f"carry stopped: {error}")
         self.held.pop(hand.name, None)
         self._episode["commands"] = log["command"]
         forces = np.linalg.norm(log["force"][:, :, :2], axis=2)
@@ -441,9 +437,13 @@ class KitchenEpisodes:
         return StepOutcome(None, (), text)
 
     # ------------------------------------------------------------------------ episodes
-    def run_episode(self, *, move_milk: bool | None = None) -> KitchenEpisode:
+    def run_episode(self, *, move_milk: bool | None = None,
+                    goal: str | None = None) -> KitchenEpisode:
         """One episode: the person puts the milk on the table, the robot glances, the executive
-        runs the goal; ``move_milk`` forces (True) or forbids (False) the person's later move."""
+        runs ``goal`` (default :data:`GOAL`); ``move_milk`` forces (True) or forbids (False) the
+        person's later move. Success: status ``success`` and every ``at`` atom of the goal true
+        of the TRUE poses (the object inside that location's region); other atoms (``has``)
+        hold by the steps' success."""
         self.world["milk"] = KITCHEN_REGIONS["table"].sample(self.rng)
         seen = self.glance()
         moved = (self.rng.random() < self.config.move_probability if move_milk is None
@@ -454,16 +454,17 @@ class KitchenEpisodes:
                          "wrench_rms": math.nan,
                          "wrench_peak": math.nan, "tray_error": math.nan,
                          "commands": None}
-        result = self.executive.run(GOAL, seen, self.rng)
-        in_fridge = KITCHEN_REGIONS["fridge"].contains(self.world["milk"])
+        result = self.executive.run(GOAL if goal is None else goal, seen, self.rng)
+        truly = all(self._truly_at(fact) for fact in result.goal if fact[0] == "at")
         e = self._episode
         silenced = (math.nan, math.nan)
         if e["silenced"]:
             per_entity = np.concatenate(e["silenced"]).mean(axis=0)  # hands, then handles
             silenced = (float(per_entity[:2].mean()), float(per_entity[2:].mean()))
-        return KitchenEpisode(result, result.status == "success" and in_fridge, moved,
+        return KitchenEpisode(result, result.status == "success" and truly, moved,
                               e["head"], tuple(e["grasps"]), e["wrench_rms"], e["wrench_peak"],
-                              e["tray_error"], self.world["milk"].copy(), e["commands"],
+                              e["tray_error"], self.world.get("milk", np.full(3, math.nan)).copy(),
+                              e["commands"],
                               tuple(e["handles"]), silenced)
 
     def grounding_report(self) -> dict[str, Any]:
@@ -482,6 +483,11 @@ class KitchenEpisodes:
             KITCHEN_REGIONS[symbol].contains(grounding.clusters.means[k], 0.3)
             for symbol in grounding.constants for k in grounding.clusters_of(symbol))
         return {"ambiguous": list(grounding.ambiguous), "correct": bool(correct), **config}
+
+    def _truly_at(self, fact: tuple[str, ...]) -> bool:
+        """Whether ``(at object location)`` holds of the true world."""
+        _, label, location = fact
+        return label in self.world and KITCHEN_REGIONS[location].contains(self.world[label])
 
     def _moved(self, position: NDArray[np.float64]) -> NDArray[np.float64]:
         """A new table pose at least 2 reaches away from ``position``."""
