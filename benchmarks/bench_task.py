@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from _timing import median_seconds, row
+from comotion.tasks.kitchen import kitchen_action_table, kitchen_domain, kitchen_executive
 from comotion.spatial import CommonSense, ObjectLocationMemory, plan
 from comotion.task import ActionTable, Executive, Sighting, SkillCall, StepOutcome, TaskDomain
 
@@ -71,7 +72,7 @@ class FakeSkills:
         return StepOutcome()
 
     def table(self) -> ActionTable:
-        return ActionTable.kitchen(self.pickup, self.putdown, self.handover)
+        return kitchen_action_table(self.pickup, self.putdown, self.handover)
 
 
 def episode_seconds(misses: int, repeat: int) -> float:
@@ -80,7 +81,7 @@ def episode_seconds(misses: int, repeat: int) -> float:
     for _ in range(repeat + 1):  # one warm-up
         skills = FakeSkills(misses)
         seen = [Sighting(label, p, COV) for label, p in skills.world.items()]
-        setups.append((Executive(skills.table(), explored_memory(), CommonSense.table_i()), seen))
+        setups.append((kitchen_executive(skills.table(), explored_memory(), CommonSense.table_i()), seen))
 
     def once() -> None:
         executive, seen = setups.pop()
@@ -103,7 +104,7 @@ KITCHEN_GOAL = [("at", o, "fridge") for o in ("beer", "bread", "juice", "milk")]
 def bench_planner(quick: bool) -> list[dict[str, Any]]:
     from pyperplan.planner import HEURISTICS, SEARCHES, search_plan
 
-    domain = TaskDomain.kitchen()
+    domain = kitchen_domain()
     problem = domain.problem(KITCHEN_OBJECTS, KITCHEN_INIT, KITCHEN_GOAL)
     repeat = 3 if quick else 9
 
@@ -138,7 +139,7 @@ def bench_planner(quick: bool) -> list[dict[str, Any]]:
 
 def bench_episode(quick: bool) -> list[dict[str, Any]]:
     repeat = 3 if quick else 7
-    executive = Executive(FakeSkills().table(), explored_memory(), CommonSense.table_i())
+    executive = kitchen_executive(FakeSkills().table(), explored_memory(), CommonSense.table_i())
     grounding = median_seconds(executive.grounding, repeat=repeat)
     clean = episode_seconds(0, repeat)
     replanned = episode_seconds(1, repeat)
@@ -155,7 +156,7 @@ def bench_episode(quick: bool) -> list[dict[str, Any]]:
 
 
 def bench_kitchen(quick: bool) -> list[dict[str, Any]]:
-    from comotion.experiments.x_kitchen import KitchenConfig, KitchenEpisodes
+    from comotion.tasks.kitchen import KitchenConfig, KitchenEpisodes
 
     config = KitchenConfig(move_probability=0.0)
     runner = KitchenEpisodes(config, np.random.default_rng(0))
@@ -178,7 +179,7 @@ GOAL_KITCHEN = "milk to the fridge, tray to the person"
 def bench_hebbian_carry(quick: bool) -> list[dict[str, Any]]:
     """One X-kitchen carry with K's Hebbian learner (the robot one InteractiveAgent), beside
     one with G's ILC on the same plant, person and path (the carry alone: no executive)."""
-    from comotion.experiments.x_kitchen import KitchenConfig, KitchenEpisodes, run_carry
+    from comotion.tasks.kitchen import KitchenConfig, KitchenEpisodes, run_carry
 
     seconds = {}
     for learner in ("hebbian", "ilc"):

@@ -3,6 +3,7 @@
 import pytest
 from task_fakes import FRIDGE, TABLE, FakeKitchen, explored_memory
 
+from comotion.tasks.kitchen import kitchen_executive
 from comotion.spatial import CommonSense, ObjectLocationMemory
 from comotion.task import Executive
 
@@ -26,4 +27,4 @@ def kitchen() -> FakeKitchen:
 
 @pytest.fixture
 def executive(memory: ObjectLocationMemory, kitchen: FakeKitchen) -> Executive:
-    return Executive(kitchen.table(), memory, CommonSense.table_i())
+    return kitchen_executive(kitchen.table(), memory, CommonSense.table_i())

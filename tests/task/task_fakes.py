@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from comotion.tasks.kitchen import kitchen_action_table
 from comotion.spatial import ObjectLocationMemory
 from comotion.task import ActionTable, Sighting, SkillCall, StepOutcome
 
@@ -52,7 +53,7 @@ class FakeKitchen:
         return [Sighting(label, p, COV) for label, p in self.world.items()]
 
     def table(self) -> ActionTable:
-        return ActionTable.kitchen(self.pickup, self.putdown, self.handover)
+        return kitchen_action_table(self.pickup, self.putdown, self.handover)
 
     def pickup(self, call: SkillCall) -> StepOutcome:
         self.calls.append(call)

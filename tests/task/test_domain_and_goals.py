@@ -8,11 +8,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from comotion.tasks.kitchen import kitchen_domain
 from comotion import ConvergenceError, InvalidInputError
 from comotion.spatial import Ontology, PlanStep, plan, solve
 from comotion.task import TaskDomain, parse_goal
 
-KITCHEN = TaskDomain.kitchen()
+KITCHEN = kitchen_domain()
 OBJECTS = {"item": ["milk", "cup"], "location": ["fridge", "table"], "hand": ["left", "right"],
            "person": ["partner"]}
 
@@ -53,13 +54,13 @@ def test_a_problem_is_solved_by_the_real_planner_and_its_plan_replays(items, tar
 
 
 _PLAN_IN_A_PROCESS = """
-from comotion.task import TaskDomain
+from comotion.tasks.kitchen import kitchen_domain
 objects = {"item": ["milk", "cup", "tray"], "location": ["fridge", "table"],
            "hand": ["left", "right"], "person": ["partner"]}
 init = {("free", "left"), ("free", "right"), ("at", "milk", "table"), ("at", "cup", "fridge"),
         ("at", "tray", "table")}
 goal = [("at", "milk", "fridge"), ("at", "cup", "table"), ("has", "partner", "tray")]
-print(TaskDomain.kitchen().solve(objects, init, goal))
+print(kitchen_domain().solve(objects, init, goal))
 """
 
 

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from task_fakes import AWAY, COUNTER, COV, FRIDGE, TABLE, FakeKitchen, explored_memory, inside
 
+from comotion.tasks.kitchen import kitchen_action_table, kitchen_executive, kitchen_task_domain
 from comotion.spatial import CommonSense, ObjectLocationMemory
 from comotion.task import (
     DEFAULT_MAX_REPLANS,
@@ -15,7 +16,6 @@ from comotion.task import (
     Executive,
     Sighting,
     StepOutcome,
-    kitchen_task_domain,
 )
 
 
@@ -89,7 +89,7 @@ def test_after_a_force_limit_trip_the_new_plan_starts_from_the_held_object(execu
 @pytest.mark.parametrize("max_replans", [0, 2])
 def test_gives_up_after_the_replan_budget(memory, kitchen, max_replans):
     kitchen.grasp_misses = 100
-    executive = Executive(kitchen.table(), memory, CommonSense.table_i(), max_replans=max_replans)
+    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i(), max_replans=max_replans)
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "gave_up"
     assert result.replans == max_replans
@@ -98,7 +98,7 @@ def test_gives_up_after_the_replan_budget(memory, kitchen, max_replans):
 
 
 def test_the_default_replan_budget_is_stated(memory, kitchen):
-    assert Executive(kitchen.table(), memory, CommonSense.table_i()).max_replans \
+    assert kitchen_executive(kitchen.table(), memory, CommonSense.table_i()).max_replans \
         == DEFAULT_MAX_REPLANS == 3
 
 
@@ -111,7 +111,7 @@ def test_no_plan_when_the_goal_cannot_be_reached(executive, kitchen):
 
 
 def test_no_plan_without_hands(memory, kitchen):
-    executive = Executive(kitchen.table(), memory, CommonSense.table_i(), hands=())
+    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i(), hands=())
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "no_plan"
     assert kitchen.calls == []
@@ -176,7 +176,7 @@ def test_a_place_the_assignment_left_over_is_grounded_in_its_most_probable_symbo
 
 
 def test_with_an_empty_memory_nothing_is_grounded_and_nothing_commanded(kitchen):
-    executive = Executive(kitchen.table(), ObjectLocationMemory(), CommonSense.table_i())
+    executive = kitchen_executive(kitchen.table(), ObjectLocationMemory(), CommonSense.table_i())
     assert executive.grounding() is None
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "ungrounded"
@@ -192,7 +192,7 @@ def test_refuses_a_goal_object_that_was_not_seen(executive, kitchen):
 
 def test_refuses_a_goal_location_without_a_grounded_cluster(memory, kitchen):
     symbols = ("fridge", "table", "counter", "oven")  # four symbols, three clusters
-    executive = Executive(kitchen.table(), memory, CommonSense.table_i(), symbols)
+    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i(), symbols)
     assert "oven" not in executive.grounding().constants
     result = executive.run("(at milk oven)", kitchen.seen(), rng())
     assert result.status == "ungrounded"
@@ -214,7 +214,7 @@ def test_refuses_a_step_whose_location_is_an_ungrounded_domain_constant(memory, 
     rinsed = []
     table = kitchen.table().with_action(
         "rinse", lambda call: rinsed.append(call) or StepOutcome(), ("item", "location", "hand"))
-    executive = Executive(table, memory, CommonSense.table_i(), domain=domain)
+    executive = kitchen_executive(table, memory, CommonSense.table_i(), domain=domain)
     result = executive.run("(clean milk)", kitchen.seen(), rng())
     assert [s.action for s in result.plan] == ["rinse"]
     assert result.plan[0].parameters[1] == "sink"
@@ -240,7 +240,7 @@ def test_refuses_when_common_sense_cannot_tell_the_fridge_from_the_table(memory,
     table_i = CommonSense.table_i()
     n = len(table_i.locations)
     uniform = replace(table_i, p_l=np.full((len(table_i.objects), n), 1.0 / n))
-    executive = Executive(kitchen.table(), memory, uniform, ("fridge", "table"))
+    executive = kitchen_executive(kitchen.table(), memory, uniform, ("fridge", "table"))
     assert executive.grounding().ambiguous == ("fridge", "table")
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "ambiguous"
@@ -259,7 +259,7 @@ def test_every_commanded_constant_is_grounded(seed, goals):
     memory = explored_memory(seed)
     kitchen = FakeKitchen({"milk": TABLE, "beer": FRIDGE, "bread": TABLE + [0.2, 0.0, 0.0],
                            "cup": TABLE + [-0.2, 0.1, 0.0]})
-    executive = Executive(kitchen.table(), memory, CommonSense.table_i())
+    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i())
     grounding = executive.grounding()
     seen = {s.label: s.mean for s in kitchen.seen()}
     result = executive.run([("at", o, loc) for o, loc in goals], kitchen.seen(), rng())
@@ -290,7 +290,7 @@ def test_a_user_added_action_is_planned_and_run_without_executive_changes(memory
         return StepOutcome(message="wiped")
 
     table = kitchen.table().with_action("wipe", wipe, ("location", "hand"))
-    executive = Executive(table, memory, CommonSense.table_i(), domain=domain)
+    executive = kitchen_executive(table, memory, CommonSense.table_i(), domain=domain)
     result = executive.run("(and (wiped table) (at milk fridge))", kitchen.seen(), rng())
     assert result.status == "success"
     assert sorted(s.action for s in result.plan) == ["pickup", "putdown", "wipe"]
@@ -316,9 +316,9 @@ def test_a_step_whose_preconditions_a_sighting_falsified_is_not_commanded(memory
         moved.append(other)
         return StepOutcome(outcome.failure, outcome.sightings + (Sighting(other, put_away, COV),))
 
-    table = ActionTable.kitchen(pickup_and_see_the_other_put_away, kitchen.putdown,
+    table = kitchen_action_table(pickup_and_see_the_other_put_away, kitchen.putdown,
                                 kitchen.handover)
-    executive = Executive(table, memory, CommonSense.table_i(), hands=("right",))
+    executive = kitchen_executive(table, memory, CommonSense.table_i(), hands=("right",))
     result = executive.run("(and (at milk fridge) (at pot fridge))", kitchen.seen(), rng())
     (other,) = moved
     assert result.status == "success"

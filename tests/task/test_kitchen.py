@@ -11,13 +11,14 @@ from hypothesis import strategies as st
 
 from comotion import InvalidInputError
 from comotion.cli import main
-from comotion.experiments.x_kitchen import (
+from comotion.tasks.kitchen import (
     KITCHEN_REGIONS,
     KitchenConfig,
     KitchenEpisodes,
     uniform_common_sense,
 )
 from comotion.spatial import CommonSense
+from comotion.task import available_tasks
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0)
 
@@ -159,18 +160,28 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
 
 def test_cli_errors_are_one_line(capsys):
     assert main(["task", "run", "garden"]) == 2
+    names = ", ".join(available_tasks())  # the kitchen and any other installed task
+    assert names.startswith("kitchen")
     assert capsys.readouterr().err.strip() == (
-        "comotion: error: task must be one of kitchen, got 'garden'")
+        f"comotion: error: task must be one of {names}, got 'garden'")
     assert main(["task", "run", "kitchen", "--episodes", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("comotion: error: --episodes must be") and "\n" not in err
-    assert main(["task", "run", "kitchen", "--carry-learner", "spring"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("comotion: error: --carry-learner must be one of") and "\n" not in err
+    assert main(["task", "run", "kitchen", "--set", "carry_learner=spring"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: carry_learner must be one of ilc, hebbian, got 'spring'")
+    assert main(["task", "run", "kitchen", "--set", "gripper=soft"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: task 'kitchen' has no option 'gripper'; its options: carry_learner,"
+        " carry_s, move_probability")
+    assert main(["task", "run", "kitchen", "--goal", "put the unicorn in the fridge"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: goal names unknown object 'unicorn': neither seen nor a label of"
+        " ontology 'kitchen'; seen objects: ['beer', 'bread', 'cup', 'juice', 'milk', 'tray']")
 
 
 def test_cli_runs_the_carry_with_k_hebbian_learner(capsys):
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2",
-                 "--carry-learner", "hebbian", "--json"]) == 0
+                 "--set", "carry_learner=hebbian", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
-    assert printed["carry_learner"] == "hebbian" and len(printed["episodes"]) == 1
+    assert printed["options"]["carry_learner"] == "hebbian" and len(printed["episodes"]) == 1

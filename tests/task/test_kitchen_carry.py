@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from comotion import ConvergenceError, InvalidInputError, SafetyError
-from comotion.experiments._kitchen_carry import CarryPath, HebbianCarry, ILCCarry, run_carry
-from comotion.experiments.x_kitchen import KitchenConfig, KitchenEpisodes
+from comotion.tasks.kitchen import CarryPath, HebbianCarry, ILCCarry, run_carry
+from comotion.tasks.kitchen import KitchenConfig, KitchenEpisodes
 from comotion.sim.mujoco import MujocoPlant
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0, carry_learner="hebbian")

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from task_fakes import COV, TABLE
 
+from comotion.tasks.kitchen import kitchen_executive, kitchen_task_domain
 from comotion import InvalidInputError, SafetyError, UnknownNameError
 from comotion.spatial import CommonSense
 from comotion.task import (
@@ -13,7 +14,6 @@ from comotion.task import (
     Sighting,
     StepOutcome,
     TaskDomain,
-    kitchen_task_domain,
 )
 
 
@@ -26,7 +26,7 @@ def one_line(error_info):
 def test_an_unknown_action_in_the_table_is_refused(memory, kitchen):
     table = kitchen.table().with_action("fly", kitchen.pickup, ("item",))
     with pytest.raises(UnknownNameError) as error:
-        Executive(table, memory, CommonSense.table_i())
+        kitchen_executive(table, memory, CommonSense.table_i())
     assert one_line(error) == ("action 'fly' in the table is not in domain 'kitchen-task';"
                                " its actions: ['handover', 'pickup', 'putdown']")
 
@@ -35,7 +35,7 @@ def test_a_domain_action_without_a_skill_is_refused(memory, kitchen):
     table = ActionTable({"pickup": ActionSpec(kitchen.pickup, ("item", "location", "hand")),
                          "putdown": ActionSpec(kitchen.putdown, ("item", "location", "hand"))})
     with pytest.raises(UnknownNameError) as error:
-        Executive(table, memory, CommonSense.table_i())
+        kitchen_executive(table, memory, CommonSense.table_i())
     assert one_line(error) == ("domain action 'handover' has no skill in the table;"
                                " table: ['pickup', 'putdown']")
 
@@ -43,7 +43,7 @@ def test_a_domain_action_without_a_skill_is_refused(memory, kitchen):
 def test_a_table_binding_that_does_not_match_the_domain_is_refused(memory, kitchen):
     table = kitchen.table().with_action("pickup", kitchen.pickup, ("item", "hand"))
     with pytest.raises(InvalidInputError) as error:
-        Executive(table, memory, CommonSense.table_i())
+        kitchen_executive(table, memory, CommonSense.table_i())
     assert one_line(error) == ("action 'pickup' in the table binds ('item', 'hand') but the"
                                " domain's parameters are ('item', 'location', 'hand')")
 
@@ -53,8 +53,8 @@ def test_a_table_binding_that_does_not_match_the_domain_is_refused(memory, kitch
      "goal names unknown object 'unicorn'; known: ['beer', 'bread', 'coffee', 'cup', 'dough',"
      " 'juice', 'knife', 'milk', 'pot']"),
     ("put the unicorn in the fridge", UnknownNameError,
-     "goal names unknown object 'unicorn'; seen objects: ['beer', 'bread', 'cup', 'juice',"
-     " 'milk']"),
+     "goal names unknown object 'unicorn': neither seen nor a label of the ontology; seen"
+     " objects: ['beer', 'bread', 'cup', 'juice', 'milk']"),
     ("put the meat in the fridge", UnknownNameError,  # an ontology instance never observed
      "goal names unknown object 'meat'; known: ['beer', 'bread', 'coffee', 'cup', 'dough',"
      " 'juice', 'knife', 'milk', 'pot']"),
@@ -101,7 +101,7 @@ def test_bad_run_arguments(executive, kitchen):
         executive.run("(at milk fridge)", [("milk", TABLE)], np.random.default_rng(0))
     with pytest.raises(InvalidInputError) as error:
         executive.run("(at milk fridge)", [Sighting("left", TABLE, COV)], np.random.default_rng(0))
-    assert one_line(error) == "seen label 'left' is also a location, hand or person constant"
+    assert one_line(error) == "seen label 'left' is also a hand constant"
     with pytest.raises(InvalidInputError, match="seen labels must be a PDDL name"):
         executive.run("(at milk fridge)", [Sighting("milk carton", TABLE, COV)],
                       np.random.default_rng(0))
@@ -109,7 +109,7 @@ def test_bad_run_arguments(executive, kitchen):
 
 def test_a_skill_that_returns_no_outcome_is_reported(memory, kitchen):
     table = kitchen.table().with_action("pickup", lambda call: None, ("item", "location", "hand"))
-    executive = Executive(table, memory, CommonSense.table_i())
+    executive = kitchen_executive(table, memory, CommonSense.table_i())
     with pytest.raises(InvalidInputError) as error:
         executive.run("(at milk fridge)", kitchen.seen(), np.random.default_rng(0))
     assert one_line(error) == "the skill of 'pickup' must return a StepOutcome, got NoneType"
@@ -120,7 +120,7 @@ def test_an_exception_raised_by_a_skill_propagates_unchanged(memory, kitchen):
         raise SafetyError("joint 3 torque above its limit")
 
     table = kitchen.table().with_action("pickup", tripped, ("item", "location", "hand"))
-    executive = Executive(table, memory, CommonSense.table_i())
+    executive = kitchen_executive(table, memory, CommonSense.table_i())
     with pytest.raises(SafetyError, match="joint 3 torque above its limit"):
         executive.run("(at milk fridge)", kitchen.seen(), np.random.default_rng(0))
 
@@ -128,41 +128,42 @@ def test_an_exception_raised_by_a_skill_propagates_unchanged(memory, kitchen):
 def test_bad_executive_arguments(memory, kitchen):
     table, common = kitchen.table(), CommonSense.table_i()
     cases = [
-        (lambda: Executive({}, memory, common), "actions must be a ActionTable, got dict"),
-        (lambda: Executive(table, {}, common), "memory must be a ObjectLocationMemory, got dict"),
-        (lambda: Executive(table, memory, common, max_replans=-1),
+        (lambda: kitchen_executive({}, memory, common), "actions must be a ActionTable, got dict"),
+        (lambda: kitchen_executive(table, {}, common), "memory must be a ObjectLocationMemory, got dict"),
+        (lambda: kitchen_executive(table, memory, common, max_replans=-1),
          "max_replans must be an integer >= 0, got -1"),
-        (lambda: Executive(table, memory, common, symbols=()),
+        (lambda: kitchen_executive(table, memory, common, symbols=()),
          "symbols must name at least one location"),
-        (lambda: Executive(table, memory, common, hands=("left hand",)),
-         "hands entries must be a PDDL name (letters, digits, -, _), got 'left hand'"),
-        (lambda: Executive(table, memory, common, max_deviation=0.0),
+        (lambda: kitchen_executive(table, memory, common, hands=("left hand",)),
+         "constants['hand'] entries must be a PDDL name (letters, digits, -, _),"
+         " got 'left hand'"),
+        (lambda: kitchen_executive(table, memory, common, max_deviation=0.0),
          "max_deviation must be a number > 0, got 0.0"),
-        (lambda: Executive(table, memory, common, method="kmeans"),
+        (lambda: kitchen_executive(table, memory, common, method="kmeans"),
          "method must be one of 'west', 'runnalls', 'williams', got 'kmeans'"),
-        (lambda: Executive(table, memory, common, domain=kitchen_task_domain().replace(
+        (lambda: kitchen_executive(table, memory, common, domain=kitchen_task_domain().replace(
             "(at ?x - item ?y - location)", "(on ?x - item ?y - location)").replace(
             "(at ?x ?y)", "(on ?x ?y)")),
-         "domain 'kitchen-task' must declare (at ?x - item ?y - location), the predicate"
-         " sightings ground"),
+         "domain 'kitchen-task' must declare (at ?x - item ?y - location), the placement"
+         " predicate sightings ground, or the executive be given placement=None"),
     ]
     for build, message in cases:
         with pytest.raises(InvalidInputError) as error:
             build()
         assert one_line(error) == message
     with pytest.raises(UnknownNameError) as error:
-        Executive(table, memory, common, explored="furniture")
+        kitchen_executive(table, memory, common, explored="furniture")
     assert one_line(error) == ("explored must be a class or label of the memory's ontology,"
                                " got 'furniture'")
     with pytest.raises(UnknownNameError, match="unknown location 'garage'"):
-        Executive(table, memory, common, symbols=("fridge", "garage"))
+        kitchen_executive(table, memory, common, symbols=("fridge", "garage"))
 
 
 def test_bad_outcomes_sightings_and_specs():
     with pytest.raises(InvalidInputError) as error:
-        StepOutcome("dropped")
-    assert one_line(error) == ("failure must be None or one of object_not_found, grasp_missed,"
-                               " force_limit, got 'dropped'")
+        StepOutcome("Dropped it")
+    assert one_line(error) == ("failure must be a name of lower case letters, digits and _,"
+                               " got 'Dropped it'")
     with pytest.raises(InvalidInputError, match="sightings must hold Sighting objects"):
         StepOutcome(sightings=(TABLE,))
     with pytest.raises(InvalidInputError, match=r"mean must have shape \(3,\)"):
@@ -174,9 +175,9 @@ def test_bad_outcomes_sightings_and_specs():
     with pytest.raises(InvalidInputError, match="skill must be callable"):
         ActionSpec("pickup", ("item",))
     with pytest.raises(InvalidInputError) as error:
-        ActionSpec(print, ("item", "place"))
-    assert one_line(error) == ("parameters entries must be one of item, location, hand, person,"
-                               " got 'place'")
+        ActionSpec(print, ("item", "a place"))
+    assert one_line(error) == ("parameters entries must be binding kinds (PDDL type names),"
+                               " got 'a place'")
     with pytest.raises(UnknownNameError) as error:
         ActionTable({}).spec("pickup")
     assert one_line(error) == "action 'pickup' has no skill in the table; known: []"
@@ -187,10 +188,7 @@ def test_domains_the_executive_cannot_follow_are_refused():
         TaskDomain.parse("(define (domain broken)")
     tool = kitchen_task_domain().replace("(:types item location hand person)",
                                          "(:types item location hand person tool)")
-    with pytest.raises(InvalidInputError) as error:
-        TaskDomain.parse(tool)
-    assert one_line(error) == ("domain type 'tool' must derive from one of item, location,"
-                               " hand, person")
+    assert TaskDomain.parse(tool).kinds == ("hand", "item", "location", "person", "tool")
     disjunctive = kitchen_task_domain().replace(
         ":precondition (and (at ?x ?y) (free ?z))", ":precondition (or (at ?x ?y) (free ?z))")
     with pytest.raises(InvalidInputError, match="domain action 'pickup' has a non-STRIPS"

@@ -91,6 +91,11 @@ class KitchenTask(Task):
     def initial_facts(self) -> tuple[tuple[str, ...], ...]:
         return (("free", "arms"),)
 
+    def configure(self, options: Mapping[str, str]) -> dict[str, Any]:
+        values = super().configure(options)
+        self.config(values)  # every value checked before an episode runs
+        return values
+
     def config(self, options: Mapping[str, Any] | None) -> KitchenConfig:
         """The :class:`KitchenConfig` of the task's ``options`` (defaults for the others)."""
         return KitchenConfig(**{**self.options, **(options or {})})
