@@ -169,7 +169,7 @@ def test_cli_errors_are_one_line(capsys):
     assert err.startswith("comotion: error: --episodes must be") and "\n" not in err
     assert main(["task", "run", "kitchen", "--set", "carry_learner=spring"]) == 2
     assert capsys.readouterr().err.strip() == (
-        "comotion: error: carry_learner must be one of ilc, hebbian, got 'spring'")
+        "comotion: error: carry_learner must be one of 'ilc', 'hebbian', got 'spring'")
     assert main(["task", "run", "kitchen", "--set", "gripper=soft"]) == 2
     assert capsys.readouterr().err.strip() == (
         "comotion: error: task 'kitchen' has no option 'gripper'; its options: carry_learner,"

@@ -130,11 +130,23 @@ def test_a_diverging_carry_fails_the_handover_step_and_the_executive_recovers():
     runner.carry.weight_limit = 1e-6
     episode = runner.run_episode(move_milk=False)
     handovers = [s.outcome for s in episode.result.steps if s.call.step.action == "handover"]
-    assert [o.failure for o in handovers] == ["force_limit", None]
+    assert [o.failure for o in handovers] == ["learner_diverged", None]
     assert "learning diverged" in handovers[0].message
     assert episode.result.status == "success" and episode.result.replans >= 1
     assert runner.carry.status_ == "diverged"
     np.testing.assert_array_equal(runner.carry.agent.rho_, 0.0)
+
+
+def test_a_carry_the_plant_refuses_fails_the_handover_as_a_refused_command():
+    runner = KitchenEpisodes(QUICK, np.random.default_rng(3))
+    refusing = RefusingPlant(runner.plant, 300)
+    refusing.reset = runner.plant.reset  # counts on across carries: refuses once, in the first
+    runner.plant = refusing
+    episode = runner.run_episode(move_milk=False)
+    handovers = [s.outcome for s in episode.result.steps if s.call.step.action == "handover"]
+    assert [o.failure for o in handovers] == ["command_refused", None]
+    assert handovers[0].message == "carry stopped: refused"
+    assert episode.result.status == "success" and episode.result.replans >= 1
 
 
 def test_hebbian_carry_refuses_a_path_that_does_not_move_the_tools_together():
