@@ -488,7 +488,9 @@ class _Episode:
             place = (None if self.grounding is None
                      else self.grounding.locate(sighting.mean, sighting.covariance))
             if not place_objects:
-                self.log.append(f"{action} of {label} at {np.round(sighting.mean, 3).tolist()} m")
+                where = np.round(sighting.mean, 3).tolist()
+                self.log.append(f"{action} of {label} at {where} m" if action is not None
+                                else f"{label} seen at {where} m after the step")
                 continue
             predicate = self.executive.placement
             facts = {f for f in self.facts if not (f[0] == predicate and f[1] == label)}

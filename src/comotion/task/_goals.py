@@ -27,7 +27,8 @@ def parse_goal(goal: str | Sequence[str | Sequence[str]], *, ontology: Ontology,
     goal : str or sequence
         PDDL atoms (``"(at milk fridge)"``, ``"(and (at milk fridge) (at beer fridge))"``), a
         sequence of atoms as text or tuples, or a phrase: ``"put the food in the fridge"``
-        (one ``(at x fridge)`` per seen object ``x`` at or below ``food`` in the ontology) or
+        (one ``(at x fridge)`` per seen object ``x`` at or below ``food`` in the ontology; a
+        class may be named in the plural, ``"put the drinks in the fridge"``) or
         ``"give the milk to the partner"`` (``(has partner milk)``).
     ontology : Ontology
         Expands a class named in a phrase.
@@ -84,6 +85,8 @@ def _expand(word: str, ontology: Ontology, objects: Collection[str]) -> list[str
     seen = sorted(objects)
     if word in seen:
         return [word]
+    if word.endswith("s") and word[:-1] in ontology.children:  # a class in the plural
+        word = word[:-1]
     try:
         ontology.check_known(word)
     except UnknownNameError:

@@ -1,0 +1,134 @@
+"""Tasks as packages: the entry-point registry, the example package installed with pip -e and
+run through the CLI, and the Task protocol's checks."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from comotion import InvalidInputError, UnknownNameError
+from comotion.task import ENTRY_POINT_GROUP, STANDARD_FAILURES, available_tasks, load_task
+from comotion.tasks.kitchen import TASK as KITCHEN
+
+ROOT = Path(__file__).resolve().parents[2]
+PACKAGE = ROOT / "examples" / "task_package"
+
+
+def _installer() -> list[str] | None:
+    """uv (the project's own, else one on PATH) or the venv's pip, for the running python."""
+    for uv in (ROOT / ".uv" / "bin" / "uv", shutil.which("uv")):
+        if uv and Path(uv).exists():
+            return [str(uv), "pip", "install", "--python", sys.executable]
+    probe = subprocess.run([sys.executable, "-m", "pip", "--version"], capture_output=True)
+    return [sys.executable, "-m", "pip", "install"] if probe.returncode == 0 else None
+
+
+@pytest.fixture(scope="session")
+def sorting_installed() -> None:
+    """The example task package installed editable into the running venv (once a session)."""
+    installer = _installer()
+    if installer is None:
+        pytest.skip("neither uv nor pip is available to install examples/task_package")
+    done = subprocess.run([*installer, "-e", str(PACKAGE)], capture_output=True, text=True)
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        pytest.skip(f"examples/task_package could not be installed (offline?): {last}")
+
+
+def comotion(*args: str) -> subprocess.CompletedProcess[str]:
+    """The ``comotion`` program in a fresh interpreter (it sees newly installed packages)."""
+    code = "import sys; from comotion.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_the_kitchen_is_registered_under_the_entry_point_group():
+    assert ENTRY_POINT_GROUP == "comotion.tasks"
+    assert available_tasks()["kitchen"].value == "comotion.tasks.kitchen:TASK"
+    assert load_task("  Kitchen ") is KITCHEN
+    assert set(STANDARD_FAILURES) <= set(KITCHEN.failure_kinds)
+    assert {"learner_diverged", "command_refused"} <= set(KITCHEN.failure_kinds)
+
+
+def test_an_unknown_task_names_the_installed_ones():
+    with pytest.raises(UnknownNameError) as error:
+        load_task("workshop")
+    assert str(error.value) == (
+        f"task must be one of {', '.join(available_tasks())}, got 'workshop'")
+
+
+def test_list_shows_the_example_package_beside_the_kitchen(sorting_installed):
+    done = comotion("task", "list")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0].split()[0] == "kitchen"
+    sorting = [line for line in lines if line.split()[0] == "sorting"]
+    assert sorting == ["sorting  fasteners sorted from a bench into a bin by one gripper whose"
+                       " grasps slip"]
+    listed = json.loads(comotion("task", "list", "--json").stdout)
+    assert {"kitchen", "sorting"} <= {row["name"] for row in listed["tasks"]}
+
+
+def test_the_example_package_runs_through_the_cli_with_its_media(sorting_installed, tmp_path):
+    done = comotion("task", "run", "sorting", "--episodes", "3", "--seed", "1", "--out",
+                    str(tmp_path), "--json")
+    assert done.returncode == 0, done.stderr
+    printed = json.loads(done.stdout)
+    assert printed["task"] == "sorting" and printed["goal"] == "put the fasteners in the bin"
+    assert len(printed["episodes"]) == 3
+    first = printed["episodes"][0]
+    assert first["goal"] == ["at bolt bin", "at nut bin", "at screw bin"]  # the ontology's class
+    assert all(step.startswith("transfer ") for step in first["plan"])
+    assert printed["success_rate"] == sum(e["success"] for e in printed["episodes"]) / 3
+    # a slip is the package's own failure kind: the executive re-planned after each
+    for episode in printed["episodes"]:
+        slipped = [line for line in episode["log"] if "failed: slipped" in line]
+        assert len(slipped) == episode["slips"] and episode["replans"] >= len(slipped)
+    assert sum(e["slips"] for e in printed["episodes"]) >= 1  # seed 1 slips (p = 0.2)
+    names = sorted(Path(f).name for f in printed["files"])
+    assert names == ["episode_1.png", "episode_3.png", "episodes.json"]
+    assert (tmp_path / "episode_1.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((tmp_path / "episodes.json").read_text())["episodes"] == printed["episodes"]
+
+
+def test_the_example_package_takes_a_goal_and_its_options(sorting_installed):
+    done = comotion("task", "run", "sorting", "--goal", "(at wrench bin)", "--episodes", "1",
+                    "--set", "slip_probability=0.0")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0] == "episode 1: success (success), re-plans 0, 0 slip(s)"
+    bad = comotion("task", "run", "sorting", "--set", "slip_probability=often")
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == (
+        "comotion: error: option slip_probability must be a float, got 'often'")
+    unknown = comotion("task", "run", "workshop")
+    assert unknown.returncode == 2 and "Traceback" not in unknown.stderr
+    assert unknown.stderr.strip() == (
+        f"comotion: error: task must be one of {', '.join(available_tasks())}, got 'workshop'")
+    assert "sorting" in unknown.stderr
+
+
+def test_a_task_that_declares_badly_is_refused():
+    class Nameless(type(KITCHEN)):
+        name = "Kitchen Two"
+
+    with pytest.raises(InvalidInputError) as error:
+        Nameless().check()
+    assert str(error.value) == "task name must be a lower-case name, got 'Kitchen Two'"
+
+    class Wordy(type(KITCHEN)):
+        description = "two\nlines"
+
+    with pytest.raises(InvalidInputError) as error:
+        Wordy().check()
+    assert str(error.value) == ("task 'kitchen' must have a one-line description,"
+                                " got 'two\\nlines'")
+    with pytest.raises(UnknownNameError) as error:
+        KITCHEN.parse_goal("(on milk fridge)")
+    assert str(error.value) == (
+        "goal predicate 'on' is not in task 'kitchen''s domain; its predicates: ['at', 'free',"
+        " 'has', 'holding']")
