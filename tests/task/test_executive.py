@@ -180,7 +180,8 @@ def test_with_an_empty_memory_nothing_is_grounded_and_nothing_commanded(kitchen)
     assert executive.grounding() is None
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "ungrounded"
-    assert result.log[0] == "grounded locations: []"
+    assert result.log[:2] == ("grounded locations: []", "no location grounded: the memory holds"
+                              " no pickup or putdown observation")
     assert kitchen.calls == []
 
 

@@ -454,6 +454,8 @@ class _Episode:
 
     def ungrounded_goal(self) -> list[str]:
         constants = {arg for fact in self.facts for arg in fact[1:]}
+        if self.executive.placement is None:  # nothing is placed: a seen object is known
+            constants |= set(self.sightings)
         missing = []
         for fact in self.goal:
             kinds = self.domain.predicates[fact[0]]
