@@ -8,7 +8,9 @@ three rules are checked:
     ``comotion._fileio``, ``comotion.validation``, ``comotion.io``) imports no subpackage;
 (b) no module imports a ``_private`` module or name of another subpackage, whether by
     ``from pkg import _name``, ``import pkg._mod`` or ``pkg._name`` on an imported package;
-(c) the science subpackages import none of the application layers and their libraries.
+(c) the science subpackages import none of the application layers and their libraries;
+(d) the built-in tasks (``comotion.tasks``) sit below the experiments, the report and the CLI,
+    and the executive (``comotion.task``) imports no task: it finds tasks by entry point.
 
 A *unit* is a subpackage (``comotion.dmp`` ...) or a top-level module; ``comotion.cli`` belongs
 to the CLI unit ``_cli``. Each failure names the module, the line and the import statement.
@@ -28,7 +30,7 @@ from hypothesis import strategies as st
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "comotion"
-BASE_LAYER = frozenset({"", "_errors", "_fileio", "validation", "io"})
+BASE_LAYER = frozenset({"", "_errors", "_fileio", "_versions", "validation", "io"})
 UNIT_ALIASES = {"cli": "_cli"}
 SCIENCE = frozenset({"dmp", "coupling", "interaction", "analysis", "spatial", "gaze"})
 SCIENCE_FORBIDDEN = (
@@ -44,6 +46,10 @@ SCIENCE_FORBIDDEN = (
     "comotion.cli",
 )
 BASE = "base"
+LAYERED = {  # unit -> the units above it, which it must not import
+    "tasks": ("experiments", "report", "_cli"),
+    "task": ("tasks", "experiments", "report", "_cli"),
+}
 
 
 @dataclass(frozen=True)
@@ -270,6 +276,16 @@ def find_forbidden_science_imports(
     return _unique(messages)
 
 
+def find_upward_imports(imports: list[Import], package: str = PACKAGE,
+                        layered: dict[str, tuple[str, ...]] = LAYERED) -> list[str]:
+    """One message per import of a layer above the importing unit (by ``layered``)."""
+    messages = []
+    for imp, source, target in _cross_unit(imports, package):
+        if imp.via is None and target in layered.get(source, ()):
+            messages.append(f"{imp.where()} imports comotion.{target}, a layer above {source}")
+    return _unique(messages)
+
+
 def _report(messages: list[str]) -> str:
     return f"{len(messages)} violation(s):\n" + "\n".join(messages)
 
@@ -309,6 +325,23 @@ def test_no_private_import_from_another_subpackage(comotion_imports):
 def test_science_subpackages_import_no_application_layer(comotion_imports):
     messages = find_forbidden_science_imports(comotion_imports)
     assert not messages, _report(messages)
+
+
+def test_tasks_sit_below_the_experiments_and_the_executive_imports_no_task(comotion_imports):
+    units = {(unit_of(imp.module), unit_of(imp.target)) for imp in comotion_imports}
+    assert {("experiments", "tasks"), ("tasks", "task"), ("tasks", "sim")} <= units
+    messages = find_upward_imports(comotion_imports)
+    assert not messages, _report(messages)
+
+
+def test_reports_an_import_of_a_layer_above(tmp_path):
+    files = dict(CLEAN)
+    files["tasks/__init__.py"] = "from ..experiments import run\nfrom ..sim import Plant\n"
+    files["experiments/__init__.py"] = "def run():\n    pass\n"
+    messages = find_upward_imports(collect_imports(_write_package(tmp_path, files)))
+    assert messages == [
+        "comotion.tasks, line 1: `from ..experiments import run` imports comotion.experiments,"
+        " a layer above tasks"]
 
 
 # --- the checker itself, on synthetic packages -----------------------------------------------
