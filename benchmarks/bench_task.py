@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 
 from _timing import median_seconds, row
-from comotion.tasks.kitchen import kitchen_action_table, kitchen_domain, kitchen_executive
 from comotion.spatial import CommonSense, ObjectLocationMemory, plan
-from comotion.task import ActionTable, Executive, Sighting, SkillCall, StepOutcome, TaskDomain
+from comotion.task import ActionTable, Sighting, SkillCall, StepOutcome
+from comotion.tasks.kitchen import kitchen_action_table, kitchen_domain, kitchen_executive
 
 COV = 1e-4 * np.eye(3)
 FRIDGE = np.array([2.45, 0.0, 0.85])
@@ -81,7 +81,8 @@ def episode_seconds(misses: int, repeat: int) -> float:
     for _ in range(repeat + 1):  # one warm-up
         skills = FakeSkills(misses)
         seen = [Sighting(label, p, COV) for label, p in skills.world.items()]
-        setups.append((kitchen_executive(skills.table(), explored_memory(), CommonSense.table_i()), seen))
+        executive = kitchen_executive(skills.table(), explored_memory(), CommonSense.table_i())
+        setups.append((executive, seen))
 
     def once() -> None:
         executive, seen = setups.pop()

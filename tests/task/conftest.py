@@ -3,9 +3,9 @@
 import pytest
 from task_fakes import FRIDGE, TABLE, FakeKitchen, explored_memory
 
-from comotion.tasks.kitchen import kitchen_executive
 from comotion.spatial import CommonSense, ObjectLocationMemory
 from comotion.task import Executive
+from comotion.tasks.kitchen import kitchen_executive
 
 
 @pytest.fixture

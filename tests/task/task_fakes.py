@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from comotion.tasks.kitchen import kitchen_action_table
 from comotion.spatial import ObjectLocationMemory
 from comotion.task import ActionTable, Sighting, SkillCall, StepOutcome
+from comotion.tasks.kitchen import kitchen_action_table
 
 COV = 1e-4 * np.eye(3)  # 1 cm localisation noise
 FRIDGE = np.array([2.45, 0.0, 0.85])

@@ -8,10 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from comotion.tasks.kitchen import kitchen_domain
 from comotion import ConvergenceError, InvalidInputError
 from comotion.spatial import Ontology, PlanStep, plan, solve
 from comotion.task import TaskDomain, parse_goal
+from comotion.tasks.kitchen import kitchen_domain
 
 KITCHEN = kitchen_domain()
 OBJECTS = {"item": ["milk", "cup"], "location": ["fridge", "table"], "hand": ["left", "right"],

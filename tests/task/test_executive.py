@@ -8,15 +8,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from task_fakes import AWAY, COUNTER, COV, FRIDGE, TABLE, FakeKitchen, explored_memory, inside
 
-from comotion.tasks.kitchen import kitchen_action_table, kitchen_executive, kitchen_task_domain
 from comotion.spatial import CommonSense, ObjectLocationMemory
 from comotion.task import (
     DEFAULT_MAX_REPLANS,
-    ActionTable,
-    Executive,
     Sighting,
     StepOutcome,
 )
+from comotion.tasks.kitchen import kitchen_action_table, kitchen_executive, kitchen_task_domain
 
 
 def rng():
@@ -89,7 +87,8 @@ def test_after_a_force_limit_trip_the_new_plan_starts_from_the_held_object(execu
 @pytest.mark.parametrize("max_replans", [0, 2])
 def test_gives_up_after_the_replan_budget(memory, kitchen, max_replans):
     kitchen.grasp_misses = 100
-    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i(), max_replans=max_replans)
+    executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i(),
+                                  max_replans=max_replans)
     result = executive.run("(at milk fridge)", kitchen.seen(), rng())
     assert result.status == "gave_up"
     assert result.replans == max_replans

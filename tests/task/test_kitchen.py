@@ -11,14 +11,15 @@ from hypothesis import strategies as st
 
 from comotion import InvalidInputError
 from comotion.cli import main
+from comotion.render import gl_available
+from comotion.spatial import CommonSense
+from comotion.task import available_tasks
 from comotion.tasks.kitchen import (
     KITCHEN_REGIONS,
     KitchenConfig,
     KitchenEpisodes,
     uniform_common_sense,
 )
-from comotion.spatial import CommonSense
-from comotion.task import available_tasks
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0)
 
@@ -153,6 +154,12 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
     data = json.loads((tmp_path / "episodes.json").read_text())
     assert data["task"] == "kitchen" and len(data["episodes"]) == 1
     assert data["episodes"][0]["plan"]
+    assert data["goal"] == "(and (at milk fridge) (has partner tray))"
+    assert data["episodes"][0]["failure"] is None or data["failures"]
+    if gl_available():  # key frames of the carry and its video, through the render package
+        assert (tmp_path / "keyframes.png").read_bytes()[:4] == b"\x89PNG"
+        assert (tmp_path / "last_epoch.webm").stat().st_size > 1000
+        assert f"wrote {tmp_path / 'keyframes.png'}" in out
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["episodes"][0]["plan"] == data["episodes"][0]["plan"]  # same seed, same run

@@ -14,9 +14,15 @@ import numpy as np
 import pytest
 
 from comotion import ConvergenceError, InvalidInputError, SafetyError
-from comotion.tasks.kitchen import CarryPath, HebbianCarry, ILCCarry, run_carry
-from comotion.tasks.kitchen import KitchenConfig, KitchenEpisodes
 from comotion.sim.mujoco import MujocoPlant
+from comotion.tasks.kitchen import (
+    CarryPath,
+    HebbianCarry,
+    ILCCarry,
+    KitchenConfig,
+    KitchenEpisodes,
+    run_carry,
+)
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0, carry_learner="hebbian")
 

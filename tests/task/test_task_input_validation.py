@@ -4,17 +4,16 @@ import numpy as np
 import pytest
 from task_fakes import COV, TABLE
 
-from comotion.tasks.kitchen import kitchen_executive, kitchen_task_domain
 from comotion import InvalidInputError, SafetyError, UnknownNameError
 from comotion.spatial import CommonSense
 from comotion.task import (
     ActionSpec,
     ActionTable,
-    Executive,
     Sighting,
     StepOutcome,
     TaskDomain,
 )
+from comotion.tasks.kitchen import kitchen_executive, kitchen_task_domain
 
 
 def one_line(error_info):
@@ -129,7 +128,8 @@ def test_bad_executive_arguments(memory, kitchen):
     table, common = kitchen.table(), CommonSense.table_i()
     cases = [
         (lambda: kitchen_executive({}, memory, common), "actions must be a ActionTable, got dict"),
-        (lambda: kitchen_executive(table, {}, common), "memory must be a ObjectLocationMemory, got dict"),
+        (lambda: kitchen_executive(table, {}, common),
+         "memory must be a ObjectLocationMemory, got dict"),
         (lambda: kitchen_executive(table, memory, common, max_replans=-1),
          "max_replans must be an integer >= 0, got -1"),
         (lambda: kitchen_executive(table, memory, common, symbols=()),

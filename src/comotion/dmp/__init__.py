@@ -28,8 +28,6 @@ from ._time_dmp import TimeDMP, sigmoid_phase
 from ._trajectories import minimum_jerk, sample_times
 
 __all__ = [
-    "minimum_jerk",
-    "sample_times",
     "DMP",
     "INTEGRATORS",
     "STABILITY_MARGIN",
@@ -40,8 +38,10 @@ __all__ = [
     "exponential_phase_basis",
     "fit_weights",
     "kernels",
+    "minimum_jerk",
     "normalized_rbf",
     "plan_sub_steps",
+    "sample_times",
     "sigmoid_phase",
     "stable_step_bound",
 ]

@@ -1,11 +1,11 @@
 """X-kitchen: the cooperative kitchen task end to end (the deliverable's Fig. 2.1).
 
 The central executive grounds ``fridge`` and ``table`` in what the stereo head saw during
-exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the skills of the
-kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided grasps judged on the TRUE
-hand-object error, a putdown at a target drawn from the grounded cluster, and the tray carried
-with the simulated person in MuJoCo by cooperative DMPs whose coupling term G's ILC learns
-across episodes. The person leaves the milk on the table before every episode and, in the
+exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the skills of
+the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided
+grasps judged on the TRUE hand-object error, a putdown at a target drawn from the grounded
+cluster, and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
+coupling term G's ILC learns across episodes. The person leaves the milk on the table before every episode and, in the
 second episode and at random in others, moves it again after the robot's first glance; the
 executive notices at the pickup and re-plans.
 

@@ -2,8 +2,9 @@
 
 Every type's root is a binding kind (``item`` and ``location`` are grounded in the world, any
 other root names constants the task declares, see :data:`GROUNDED_BINDINGS`; the executive
-checks that each root is one it can bind); effects and preconditions must be plain STRIPS (atoms, negated atoms), so the executive can follow the
-state of the world through the executed steps and check each step before commanding it.
+checks that each root is one it can bind); effects and preconditions must be plain STRIPS
+(atoms, negated atoms), so the executive can follow the state of the world through the executed
+steps and check each step before commanding it.
 """
 
 from __future__ import annotations

@@ -47,8 +47,14 @@ from ..validation import check_choice, check_int, check_number
 from ._actions import GROUNDED_BINDINGS, ActionTable
 from ._domain import Fact, TaskDomain, check_pddl_name
 from ._goals import parse_goal
-from ._outcomes import STANDARD_FAILURES, GroundedConstant, Sighting, SkillCall, StepOutcome, \
-    check_kind
+from ._outcomes import (
+    STANDARD_FAILURES,
+    GroundedConstant,
+    Sighting,
+    SkillCall,
+    StepOutcome,
+    check_kind,
+)
 
 __all__ = ["DEFAULT_MAX_REPLANS", "STATUSES", "EpisodeResult", "Executive", "StepRecord"]
 

@@ -1,4 +1,4 @@
-"""The kitchen as a :class:`comotion.task.Task`: seeded episodes, their pictures, the entry point."""
+"""The kitchen as a :class:`comotion.task.Task`: seeded episodes, their media, the entry point."""
 
 from __future__ import annotations
 
@@ -14,8 +14,7 @@ from ...spatial import Ontology
 from ...task import Task, TaskDomain, TaskEpisode, episode_failure
 from ...validation import check_int
 from ._domain import FAILURES, GOAL, kitchen_domain, kitchen_ontology
-from ._world import EXPLORED, KITCHEN_REGIONS, SCENE, KitchenConfig, KitchenEpisode, \
-    KitchenEpisodes
+from ._world import EXPLORED, KITCHEN_REGIONS, SCENE, KitchenConfig, KitchenEpisode, KitchenEpisodes
 
 __all__ = ["MOVED_EPISODE", "TASK", "KitchenTask", "episodes_of", "kitchen_media",
            "run_episodes"]
