@@ -5,9 +5,9 @@ exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps a
 the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided
 grasps judged on the TRUE hand-object error, a putdown at a target drawn from the grounded
 cluster, and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
-coupling term G's ILC learns across episodes. The person leaves the milk on the table before every episode and, in the
-second episode and at random in others, moves it again after the robot's first glance; the
-executive notices at the pickup and re-plans.
+coupling term G's ILC learns across episodes. The person leaves the milk on the table before
+every episode and, in the second episode and at random in others, moves it again after the
+robot's first glance; the executive notices at the pickup and re-plans.
 
 Ablations in the same run, each with its own seeded episodes from the same seed: gaze by plain
 entropy (no task acuity), no coupling learning (F_c stays zero), no common sense (uniform P_L:
