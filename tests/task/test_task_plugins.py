@@ -132,3 +132,33 @@ def test_a_task_that_declares_badly_is_refused():
     assert str(error.value) == (
         "goal predicate 'on' is not in task 'kitchen''s domain; its predicates: ['at', 'free',"
         " 'has', 'holding']")
+
+
+def _fake_entry_points(monkeypatch, *points):
+    """Entry points of the group as if these packages were installed besides the kitchen."""
+    from importlib import metadata
+
+    kitchen = available_tasks()["kitchen"]
+    fakes = [metadata.EntryPoint(name, value, ENTRY_POINT_GROUP) for name, value in points]
+    monkeypatch.setattr(metadata, "entry_points", lambda group=None: [kitchen, *fakes])
+
+
+def test_a_broken_package_is_listed_with_its_reason_and_refused_by_run(monkeypatch, capsys):
+    from comotion.cli import main
+
+    _fake_entry_points(monkeypatch, ("broken", "no_such_module:TASK"),
+                       ("renamed", "comotion.tasks.kitchen:TASK"), ("notatask", "math:pi"))
+    assert main(["task", "list"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == ("broken    (cannot be used: task 'broken' (no_such_module:TASK) cannot be"
+                        " loaded: ModuleNotFoundError: No module named 'no_such_module')")
+    assert lines[1].startswith("kitchen   milk into the fridge")
+    assert lines[2] == ("notatask  (cannot be used: task 'notatask' (math:pi) must be a"
+                        " comotion.task.Task, got float)")
+    assert lines[3] == ("renamed   (cannot be used: task 'renamed' (comotion.tasks.kitchen:TASK)"
+                        " calls itself 'kitchen'; the entry point's name and the task's must be"
+                        " the same)")
+    assert main(["task", "run", "broken"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: task 'broken' (no_such_module:TASK) cannot be loaded:"
+        " ModuleNotFoundError: No module named 'no_such_module'")
