@@ -82,7 +82,8 @@ def test_run_writes_metrics_and_figures_and_the_report_reads_them(tmp_path):
     assert records[0].verdict == verdict(metrics) == (
         "reproduces" if metrics["holds"] else "does not reproduce")
     run = metrics["run"]
-    assert set(run) == {"started", "version", "seed", "quick"}
+    assert set(run) == {"started", "version", "versions", "seed", "quick"}
+    assert run["versions"] == comotion.versions()
     assert run["quick"] is True and run["seed"] == metrics["seed"]
     assert run["version"] == comotion.__version__
     started = datetime.datetime.fromisoformat(run["started"])

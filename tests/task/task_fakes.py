@@ -6,6 +6,7 @@ import numpy as np
 
 from comotion.spatial import ObjectLocationMemory
 from comotion.task import ActionTable, Sighting, SkillCall, StepOutcome
+from comotion.tasks.kitchen import kitchen_action_table
 
 COV = 1e-4 * np.eye(3)  # 1 cm localisation noise
 FRIDGE = np.array([2.45, 0.0, 0.85])
@@ -52,7 +53,7 @@ class FakeKitchen:
         return [Sighting(label, p, COV) for label, p in self.world.items()]
 
     def table(self) -> ActionTable:
-        return ActionTable.kitchen(self.pickup, self.putdown, self.handover)
+        return kitchen_action_table(self.pickup, self.putdown, self.handover)
 
     def pickup(self, call: SkillCall) -> StepOutcome:
         self.calls.append(call)

@@ -11,13 +11,15 @@ from hypothesis import strategies as st
 
 from comotion import InvalidInputError
 from comotion.cli import main
-from comotion.experiments.x_kitchen import (
+from comotion.render import gl_available
+from comotion.spatial import CommonSense
+from comotion.task import available_tasks
+from comotion.tasks.kitchen import (
     KITCHEN_REGIONS,
     KitchenConfig,
     KitchenEpisodes,
     uniform_common_sense,
 )
-from comotion.spatial import CommonSense
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0)
 
@@ -152,6 +154,12 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
     data = json.loads((tmp_path / "episodes.json").read_text())
     assert data["task"] == "kitchen" and len(data["episodes"]) == 1
     assert data["episodes"][0]["plan"]
+    assert data["goal"] == "(and (at milk fridge) (has partner tray))"
+    assert data["episodes"][0]["failure"] is None or data["failures"]
+    if gl_available():  # key frames of the carry and its video, through the render package
+        assert (tmp_path / "keyframes.png").read_bytes()[:4] == b"\x89PNG"
+        assert (tmp_path / "last_epoch.webm").stat().st_size > 1000
+        assert f"wrote {tmp_path / 'keyframes.png'}" in out
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["episodes"][0]["plan"] == data["episodes"][0]["plan"]  # same seed, same run
@@ -159,18 +167,28 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
 
 def test_cli_errors_are_one_line(capsys):
     assert main(["task", "run", "garden"]) == 2
+    names = ", ".join(available_tasks())  # the kitchen and any other installed task
+    assert names.startswith("kitchen")
     assert capsys.readouterr().err.strip() == (
-        "comotion: error: task must be one of kitchen, got 'garden'")
+        f"comotion: error: task must be one of {names}, got 'garden'")
     assert main(["task", "run", "kitchen", "--episodes", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("comotion: error: --episodes must be") and "\n" not in err
-    assert main(["task", "run", "kitchen", "--carry-learner", "spring"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("comotion: error: --carry-learner must be one of") and "\n" not in err
+    assert main(["task", "run", "kitchen", "--set", "carry_learner=spring"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: carry_learner must be one of 'ilc', 'hebbian', got 'spring'")
+    assert main(["task", "run", "kitchen", "--set", "gripper=soft"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: task 'kitchen' has no option 'gripper'; its options: carry_learner,"
+        " carry_s, move_probability")
+    assert main(["task", "run", "kitchen", "--goal", "put the unicorn in the fridge"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "comotion: error: goal names unknown object 'unicorn': neither seen nor a label of"
+        " ontology 'kitchen'; seen objects: ['beer', 'bread', 'cup', 'juice', 'milk', 'tray']")
 
 
 def test_cli_runs_the_carry_with_k_hebbian_learner(capsys):
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2",
-                 "--carry-learner", "hebbian", "--json"]) == 0
+                 "--set", "carry_learner=hebbian", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
-    assert printed["carry_learner"] == "hebbian" and len(printed["episodes"]) == 1
+    assert printed["options"]["carry_learner"] == "hebbian" and len(printed["episodes"]) == 1

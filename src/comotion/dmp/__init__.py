@@ -43,6 +43,7 @@ from ._dmp import DMP
 from ._retarget import FORCING_SCALINGS, forcing_scales, retarget, transform
 from ._stability import INTEGRATORS, STABILITY_MARGIN, plan_sub_steps, stable_step_bound
 from ._time_dmp import TimeDMP, sigmoid_phase
+from ._trajectories import minimum_jerk, sample_times
 
 __all__ = [
     "DMP",
@@ -60,9 +61,11 @@ __all__ = [
     "fit_weights_ending_at",
     "forcing_scales",
     "kernels",
+    "minimum_jerk",
     "normalized_rbf",
     "plan_sub_steps",
     "retarget",
+    "sample_times",
     "sigmoid_phase",
     "stable_step_bound",
     "transform",

@@ -27,7 +27,8 @@ def parse_goal(goal: str | Sequence[str | Sequence[str]], *, ontology: Ontology,
     goal : str or sequence
         PDDL atoms (``"(at milk fridge)"``, ``"(and (at milk fridge) (at beer fridge))"``), a
         sequence of atoms as text or tuples, or a phrase: ``"put the food in the fridge"``
-        (one ``(at x fridge)`` per seen object ``x`` at or below ``food`` in the ontology) or
+        (one ``(at x fridge)`` per seen object ``x`` at or below ``food`` in the ontology; a
+        class may be named in the plural, ``"put the drinks in the fridge"``) or
         ``"give the milk to the partner"`` (``(has partner milk)``).
     ontology : Ontology
         Expands a class named in a phrase.
@@ -84,11 +85,14 @@ def _expand(word: str, ontology: Ontology, objects: Collection[str]) -> list[str
     seen = sorted(objects)
     if word in seen:
         return [word]
+    if word.endswith("s") and word[:-1] in ontology.children:  # a class in the plural
+        word = word[:-1]
     try:
         ontology.check_known(word)
     except UnknownNameError:
         raise UnknownNameError(
-            f"goal names unknown object {word!r}; seen objects: {seen}") from None
+            f"goal names unknown object {word!r}: neither seen nor a label of"
+            f" {ontology.title}; seen objects: {seen}") from None
     if word not in ontology.children:  # an instance: the executive decides if it is grounded
         return [word]
     matching = [o for o in seen if ontology.matches(word, o)]
