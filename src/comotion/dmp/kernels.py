@@ -76,6 +76,7 @@ __all__ = [
     "normalized_sum",
     "packed_layout",
     "packed_offsets",
+    "rk4_forcing_terms",
     "row",
     "sigmoid_phase",
     "state_block",
@@ -139,10 +140,10 @@ class BasisRow(IntEnum):
 
     CENTERS = 0
     WIDTHS = 1
-    ACTIVATIONS = 2  # scratch
+    ACTIVATIONS = 2  # first of three scratch rows (RK4 evaluates three phases at once)
 
 
-N_BASIS_ROWS = len(BasisRow)
+N_BASIS_ROWS = len(BasisRow) + 2
 
 
 class PackedLayout(NamedTuple):
@@ -186,15 +187,11 @@ def _weighted_sum(weights: np.ndarray, start: int, psi: np.ndarray, lo: int, hi:
 
 
 @njit(cache=True)
-def normalized_sum(x: float, weights: np.ndarray, centers: np.ndarray, widths: np.ndarray,
-                   psi: np.ndarray, out: np.ndarray) -> None:
-    """sum_i w_i psi_i(x) / sum_i psi_i(x) for every row of ``weights``, into ``out``.
-
-    ``weights`` is row-major (n_rows * n_weights,); ``psi`` is scratch of n_weights. The
-    activations are computed relative to the largest one (the normalisation cancels the common
-    factor), which cannot underflow, and kernels below ``NEGLIGIBLE_EXPONENT`` are skipped, so
-    a call costs the few kernels near the phase rather than all of them.
-    """
+def _activations(x: float, centers: np.ndarray, widths: np.ndarray,
+                 psi: np.ndarray) -> tuple[int, int, float]:
+    """Activations at phase ``x`` relative to the largest, into ``psi``; returns the range
+    ``[lo, hi)`` holding every kernel within ``NEGLIGIBLE_EXPONENT`` (the others are 0) and
+    their sum."""
     n_weights = centers.shape[0]
     smallest = np.inf
     for i in range(n_weights):
@@ -212,8 +209,56 @@ def normalized_sum(x: float, weights: np.ndarray, centers: np.ndarray, widths: n
             hi = i + 1
         else:
             psi[i] = 0.0
+    return lo, hi, total
+
+
+@njit(cache=True)
+def normalized_sum(x: float, weights: np.ndarray, centers: np.ndarray, widths: np.ndarray,
+                   psi: np.ndarray, out: np.ndarray) -> None:
+    """sum_i w_i psi_i(x) / sum_i psi_i(x) for every row of ``weights``, into ``out``.
+
+    ``weights`` is row-major (n_rows * n_weights,); ``psi`` is scratch of n_weights. The
+    activations are computed relative to the largest one (the normalisation cancels the common
+    factor), which cannot underflow, and kernels below ``NEGLIGIBLE_EXPONENT`` are skipped, so
+    a call costs the few kernels near the phase rather than all of them.
+    """
+    n_weights = centers.shape[0]
+    lo, hi, total = _activations(x, centers, widths, psi)
     for d in range(out.shape[0]):
         out[d] = _weighted_sum(weights, d * n_weights, psi, lo, hi) / total
+
+
+@njit(cache=True, fastmath=True)
+def _weighted_sums(weights: np.ndarray, start: int, psi: np.ndarray, n_weights: int, lo: int,
+                   hi: int) -> tuple[float, float, float]:
+    total_0 = 0.0
+    total_1 = 0.0
+    total_2 = 0.0
+    for i in range(lo, hi):
+        w = weights[start + i]
+        total_0 += w * psi[i]
+        total_1 += w * psi[n_weights + i]
+        total_2 += w * psi[2 * n_weights + i]
+    return total_0, total_1, total_2
+
+
+@njit(cache=True)
+def rk4_forcing_terms(x: float, x_mid: float, x_end: float, weights: np.ndarray,
+                      centers: np.ndarray, widths: np.ndarray, psi: np.ndarray,
+                      f_start: np.ndarray, f_mid: np.ndarray, f_end: np.ndarray) -> None:
+    """:func:`forcing_term` at an RK4 sub-step's start, midpoint and end phases in one pass
+    over the weights; ``psi`` is scratch of 3 * n_weights (one row per phase)."""
+    n_weights = centers.shape[0]
+    lo_0, hi_0, total_0 = _activations(x, centers, widths, psi[:n_weights])
+    lo_1, hi_1, total_1 = _activations(x_mid, centers, widths, psi[n_weights:2 * n_weights])
+    lo_2, hi_2, total_2 = _activations(x_end, centers, widths, psi[2 * n_weights:])
+    # Outside its own range each row is 0, so one range serves the three sums.
+    lo, hi = min(lo_0, lo_1, lo_2), max(hi_0, hi_1, hi_2)
+    for d in range(f_start.shape[0]):
+        sum_0, sum_1, sum_2 = _weighted_sums(weights, d * n_weights, psi, n_weights, lo, hi)
+        f_start[d] = sum_0 / total_0 * x
+        f_mid[d] = sum_1 / total_1 * x_mid
+        f_end[d] = sum_2 / total_2 * x_end
 
 
 @njit(cache=True)
@@ -235,10 +280,29 @@ def all_finite(a: np.ndarray) -> bool:
 
 
 @njit(cache=True)
-def _derivatives(y, z, goal, forcing, cv, ca, tau, alpha_z, beta_z, dy, dz) -> None:
+def _rk4_stages(y, z, goal, f_start, f_mid, f_end, cv, ca, tau, alpha_z, beta_z, h) -> None:
+    """One classical RK4 sub-step of (y, z) in place, each DOF's four stages in registers.
+
+    The forcing term is given at the sub-step's start, midpoint and end. The arithmetic is that
+    of four derivative evaluations, stage by stage, in the same order.
+    """
+    half_h = 0.5 * h
+    sixth_h = h / 6.0
     for d in range(y.shape[0]):
-        dy[d] = (z[d] + cv[d]) / tau
-        dz[d] = (alpha_z * (beta_z * (goal[d] - y[d]) - z[d]) + forcing[d] + ca[d]) / tau
+        y0, z0, g, c, a = y[d], z[d], goal[d], cv[d], ca[d]
+        k1y = (z0 + c) / tau
+        k1z = (alpha_z * (beta_z * (g - y0) - z0) + f_start[d] + a) / tau
+        sy, sz = y0 + half_h * k1y, z0 + half_h * k1z
+        k2y = (sz + c) / tau
+        k2z = (alpha_z * (beta_z * (g - sy) - sz) + f_mid[d] + a) / tau
+        sy, sz = y0 + half_h * k2y, z0 + half_h * k2z
+        k3y = (sz + c) / tau
+        k3z = (alpha_z * (beta_z * (g - sy) - sz) + f_mid[d] + a) / tau
+        sy, sz = y0 + h * k3y, z0 + h * k3z
+        k4y = (sz + c) / tau
+        k4z = (alpha_z * (beta_z * (g - sy) - sz) + f_end[d] + a) / tau
+        y[d] = y0 + sixth_h * (k1y + 2.0 * k2y + 2.0 * k3y + k4y)
+        z[d] = z0 + sixth_h * (k1z + 2.0 * k2z + 2.0 * k3z + k4z)
 
 
 @njit(cache=True)
@@ -288,37 +352,18 @@ def _integrate(buffer, n_dims, n_weights, cv, ca) -> None:
             x *= decay
     else:
         # The forcing term depends on the phase only, so RK4 needs it at x, at the midpoint
-        # (stages 2 and 3) and at the end, which is the next sub-step's start: two new
-        # evaluations per sub-step.
+        # (stages 2 and 3) and at the end: three phases, evaluated in one pass.
         half_decay = math.exp(-buffer[Param.ALPHA_X] * 0.5 * h / tau)
-        f_start, f_mid = forcing, row(state, StateRow.SCRATCH + 1, n)
-        k1y, k1z = row(state, StateRow.SCRATCH + 2, n), row(state, StateRow.SCRATCH + 3, n)
-        k2y, k2z = row(state, StateRow.SCRATCH + 4, n), row(state, StateRow.SCRATCH + 5, n)
-        k3y, k3z = row(state, StateRow.SCRATCH + 6, n), row(state, StateRow.SCRATCH + 7, n)
-        k4y, k4z = row(state, StateRow.SCRATCH + 8, n), row(state, StateRow.SCRATCH + 9, n)
-        stage_y = row(state, StateRow.SCRATCH + 10, n)
-        stage_z = row(state, StateRow.SCRATCH + 11, n)
-        forcing_term(x, weights, centers, widths, psi, f_start)
+        f_mid = row(state, StateRow.SCRATCH + 1, n)
+        f_end = row(state, StateRow.SCRATCH + 2, n)
+        activations = basis[BasisRow.ACTIVATIONS * n_weights:]
         for _ in range(n_sub):
-            forcing_term(x * half_decay, weights, centers, widths, psi, f_mid)
-            _derivatives(y, z, goal, f_start, cv, ca, tau, alpha_z, beta_z, k1y, k1z)
-            for d in range(n):
-                stage_y[d] = y[d] + 0.5 * h * k1y[d]
-                stage_z[d] = z[d] + 0.5 * h * k1z[d]
-            _derivatives(stage_y, stage_z, goal, f_mid, cv, ca, tau, alpha_z, beta_z, k2y, k2z)
-            for d in range(n):
-                stage_y[d] = y[d] + 0.5 * h * k2y[d]
-                stage_z[d] = z[d] + 0.5 * h * k2z[d]
-            _derivatives(stage_y, stage_z, goal, f_mid, cv, ca, tau, alpha_z, beta_z, k3y, k3z)
-            for d in range(n):
-                stage_y[d] = y[d] + h * k3y[d]
-                stage_z[d] = z[d] + h * k3z[d]
-            x *= decay
-            forcing_term(x, weights, centers, widths, psi, f_start)
-            _derivatives(stage_y, stage_z, goal, f_start, cv, ca, tau, alpha_z, beta_z, k4y, k4z)
-            for d in range(n):
-                y[d] += h / 6.0 * (k1y[d] + 2.0 * k2y[d] + 2.0 * k3y[d] + k4y[d])
-                z[d] += h / 6.0 * (k1z[d] + 2.0 * k2z[d] + 2.0 * k3z[d] + k4z[d])
+            x_mid = x * half_decay
+            x_end = x * decay
+            rk4_forcing_terms(x, x_mid, x_end, weights, centers, widths, activations, forcing,
+                              f_mid, f_end)
+            x = x_end
+            _rk4_stages(y, z, goal, forcing, f_mid, f_end, cv, ca, tau, alpha_z, beta_z, h)
     buffer[Param.X] = x
     buffer[Param.T] += buffer[Param.DT]
 
