@@ -26,7 +26,7 @@ Phase-DMP buffer (``DMP.kernel_buffer``)
       ``N_SCRATCH_ROWS`` scratch rows from ``StateRow.SCRATCH``).
     * ``weights`` (``n_dims * n_weights``, row-major): forcing-term weights.
     * ``basis`` (``N_BASIS_ROWS * n_weights``): rows indexed by :class:`BasisRow` (centres,
-      widths h_i, activations scratch).
+      widths h_i, then three rows of activations scratch: RK4 needs three phases at once).
 
 Cartesian-DMP buffer (``CartesianDMP.kernel_buffer``)
     Blocks given by :func:`cartesian_layout`: ``params`` (``N_PARAMS``, the phase DMP's
@@ -76,7 +76,6 @@ __all__ = [
     "normalized_sum",
     "packed_layout",
     "packed_offsets",
-    "rk4_forcing_terms",
     "row",
     "sigmoid_phase",
     "state_block",
@@ -131,7 +130,7 @@ class StateRow(IntEnum):
     SCRATCH = 5  # first of N_SCRATCH_ROWS scratch rows
 
 
-N_SCRATCH_ROWS = 12
+N_SCRATCH_ROWS = 1  # the forcing term of the Euler sub-step
 N_STATE_ROWS = StateRow.SCRATCH + N_SCRATCH_ROWS
 
 
@@ -228,39 +227,6 @@ def normalized_sum(x: float, weights: np.ndarray, centers: np.ndarray, widths: n
         out[d] = _weighted_sum(weights, d * n_weights, psi, lo, hi) / total
 
 
-@njit(cache=True, fastmath=True)
-def _weighted_sums(weights: np.ndarray, start: int, psi: np.ndarray, n_weights: int, lo: int,
-                   hi: int) -> tuple[float, float, float]:
-    total_0 = 0.0
-    total_1 = 0.0
-    total_2 = 0.0
-    for i in range(lo, hi):
-        w = weights[start + i]
-        total_0 += w * psi[i]
-        total_1 += w * psi[n_weights + i]
-        total_2 += w * psi[2 * n_weights + i]
-    return total_0, total_1, total_2
-
-
-@njit(cache=True)
-def rk4_forcing_terms(x: float, x_mid: float, x_end: float, weights: np.ndarray,
-                      centers: np.ndarray, widths: np.ndarray, psi: np.ndarray,
-                      f_start: np.ndarray, f_mid: np.ndarray, f_end: np.ndarray) -> None:
-    """:func:`forcing_term` at an RK4 sub-step's start, midpoint and end phases in one pass
-    over the weights; ``psi`` is scratch of 3 * n_weights (one row per phase)."""
-    n_weights = centers.shape[0]
-    lo_0, hi_0, total_0 = _activations(x, centers, widths, psi[:n_weights])
-    lo_1, hi_1, total_1 = _activations(x_mid, centers, widths, psi[n_weights:2 * n_weights])
-    lo_2, hi_2, total_2 = _activations(x_end, centers, widths, psi[2 * n_weights:])
-    # Outside its own range each row is 0, so one range serves the three sums.
-    lo, hi = min(lo_0, lo_1, lo_2), max(hi_0, hi_1, hi_2)
-    for d in range(f_start.shape[0]):
-        sum_0, sum_1, sum_2 = _weighted_sums(weights, d * n_weights, psi, n_weights, lo, hi)
-        f_start[d] = sum_0 / total_0 * x
-        f_mid[d] = sum_1 / total_1 * x_mid
-        f_end[d] = sum_2 / total_2 * x_end
-
-
 @njit(cache=True)
 def forcing_term(x: float, weights: np.ndarray, centers: np.ndarray, widths: np.ndarray,
              psi: np.ndarray, out: np.ndarray) -> None:
@@ -279,30 +245,158 @@ def all_finite(a: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True)
-def _rk4_stages(y, z, goal, f_start, f_mid, f_end, cv, ca, tau, alpha_z, beta_z, h) -> None:
-    """One classical RK4 sub-step of (y, z) in place, each DOF's four stages in registers.
+# ``start`` of :func:`_integrate` when no activations are carried over from the last call.
+NO_ACTIVATIONS = (-1, 0, 1.0)
 
-    The forcing term is given at the sub-step's start, midpoint and end. The arithmetic is that
-    of four derivative evaluations, stage by stage, in the same order.
+
+@njit(cache=True)
+def _rk4_dof(y0, z0, goal, cv, ca, f_start, f_mid, f_end, tau, alpha_z, beta_z, h):
+    """One classical RK4 sub-step of one DOF, stage by stage; returns (y, z).
+
+    The forcing term is given at the sub-step's start, midpoint and end phases.
     """
     half_h = 0.5 * h
+    k1y = (z0 + cv) / tau
+    k1z = (alpha_z * (beta_z * (goal - y0) - z0) + f_start + ca) / tau
+    sy, sz = y0 + half_h * k1y, z0 + half_h * k1z
+    k2y = (sz + cv) / tau
+    k2z = (alpha_z * (beta_z * (goal - sy) - sz) + f_mid + ca) / tau
+    sy, sz = y0 + half_h * k2y, z0 + half_h * k2z
+    k3y = (sz + cv) / tau
+    k3z = (alpha_z * (beta_z * (goal - sy) - sz) + f_mid + ca) / tau
+    sy, sz = y0 + h * k3y, z0 + h * k3z
+    k4y = (sz + cv) / tau
+    k4z = (alpha_z * (beta_z * (goal - sy) - sz) + f_end + ca) / tau
     sixth_h = h / 6.0
-    for d in range(y.shape[0]):
-        y0, z0, g, c, a = y[d], z[d], goal[d], cv[d], ca[d]
-        k1y = (z0 + c) / tau
-        k1z = (alpha_z * (beta_z * (g - y0) - z0) + f_start[d] + a) / tau
-        sy, sz = y0 + half_h * k1y, z0 + half_h * k1z
-        k2y = (sz + c) / tau
-        k2z = (alpha_z * (beta_z * (g - sy) - sz) + f_mid[d] + a) / tau
-        sy, sz = y0 + half_h * k2y, z0 + half_h * k2z
-        k3y = (sz + c) / tau
-        k3z = (alpha_z * (beta_z * (g - sy) - sz) + f_mid[d] + a) / tau
-        sy, sz = y0 + h * k3y, z0 + h * k3z
-        k4y = (sz + c) / tau
-        k4z = (alpha_z * (beta_z * (g - sy) - sz) + f_end[d] + a) / tau
-        y[d] = y0 + sixth_h * (k1y + 2.0 * k2y + 2.0 * k3y + k4y)
-        z[d] = z0 + sixth_h * (k1z + 2.0 * k2z + 2.0 * k3z + k4z)
+    return (y0 + sixth_h * (k1y + 2.0 * k2y + 2.0 * k3y + k4y),
+            z0 + sixth_h * (k1z + 2.0 * k2z + 2.0 * k3z + k4z))
+
+
+@njit(cache=True)
+def _weighted_sum_pairs(weights, n_weights, q_y, q_z, lo, hi, d, four):
+    """``sum_i w_di q_y,i`` and ``sum_i w_di q_z,i`` over ``[lo, hi)`` for DOFs d..d+3 if
+    ``four`` (eight independent sums), else for DOF d only (the other six are 0)."""
+    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
+    s0 = d * n_weights
+    if four:
+        s1, s2, s3 = s0 + n_weights, s0 + 2 * n_weights, s0 + 3 * n_weights
+        for i in range(lo, hi):
+            qy, qz = q_y[i], q_z[i]
+            w0, w1, w2, w3 = weights[s0 + i], weights[s1 + i], weights[s2 + i], weights[s3 + i]
+            a0 += w0 * qy
+            a1 += w1 * qy
+            a2 += w2 * qy
+            a3 += w3 * qy
+            b0 += w0 * qz
+            b1 += w1 * qz
+            b2 += w2 * qz
+            b3 += w3 * qz
+    else:
+        for i in range(lo, hi):
+            w0 = weights[s0 + i]
+            a0 += w0 * q_y[i]
+            b0 += w0 * q_z[i]
+    return a0, a1, a2, a3, b0, b1, b2, b3
+
+
+@njit(cache=True)
+def _rk4_update(y, z, goal, cv, ca, gains, f_y, f_z, d) -> None:
+    r_yy, r_yz, r_yg, r_yc, r_ya, r_zy, r_zz, r_zg, r_zc, r_za = gains[:10]
+    y0, z0, g, c, a = y[d], z[d], goal[d], cv[d], ca[d]
+    y[d] = r_yy * y0 + r_yz * z0 + r_yg * g + r_yc * c + r_ya * a + f_y
+    z[d] = r_zy * y0 + r_zz * z0 + r_zg * g + r_zc * c + r_za * a + f_z
+
+
+@njit(cache=True)
+def rk4_gains(buffer):
+    """The gains of one RK4 sub-step of a phase DMP, from the stage formulas applied to unit
+    inputs (:func:`_rk4_dof`): (R_yy, R_yz, R_yg, R_yC, R_yCa, R_zy, R_zz, R_zg, R_zC, R_zCa,
+    G_y0, G_y1, G_y2, G_z0, G_z1, G_z2), see :func:`_rk4_integrate`. They depend on tau, the
+    gains and the sub-step only."""
+    tau, a_z, b_z = buffer[Param.TAU], buffer[Param.ALPHA_Z], buffer[Param.BETA_Z]
+    h = buffer[Param.DT] / int(buffer[Param.N_SUB])
+    r_yy, r_zy = _rk4_dof(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, tau, a_z, b_z, h)
+    r_yz, r_zz = _rk4_dof(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, tau, a_z, b_z, h)
+    r_yc, r_zc = _rk4_dof(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, tau, a_z, b_z, h)
+    g_y0, g_z0 = _rk4_dof(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, tau, a_z, b_z, h)
+    g_y1, g_z1 = _rk4_dof(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, tau, a_z, b_z, h)
+    g_y2, g_z2 = _rk4_dof(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, tau, a_z, b_z, h)
+    # C_a enters every stage as f does, and the goal as alpha_z beta_z C_a does
+    r_ya, r_za = g_y0 + g_y1 + g_y2, g_z0 + g_z1 + g_z2
+    return (r_yy, r_yz, a_z * b_z * r_ya, r_yc, r_ya, r_zy, r_zz, a_z * b_z * r_za, r_zc, r_za,
+            g_y0, g_y1, g_y2, g_z0, g_z1, g_z2)
+
+
+@njit(cache=True)
+def step_gains(buffer):
+    """:func:`rk4_gains` for an RK4 buffer, zeros (unused) for Euler."""
+    if buffer[Param.METHOD] == Integrator.RK4.value:
+        return rk4_gains(buffer)
+    return (0.0,) * 16
+
+
+@njit(cache=True)
+def _rk4_integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
+    """The RK4 branch of :func:`_integrate`; returns the new phase and the activations' range
+    and sum at it (``start`` likewise at the current phase, or ``lo = -1`` if not computed).
+
+    The DMP is linear in (y, z, goal, C, C_a, f), so one RK4 sub-step is
+    ``y' = R_yy y + R_yz z + R_yg g + R_yC C + R_yCa C_a + sum_k G_yk f(x_k)`` (and z alike)
+    with the ``gains`` of :func:`rk4_gains` and the forcing term f at the start, midpoint and
+    end phases x_k. The forcing gains fold into the activations, so each DOF costs one pass
+    over its weights for y and z together instead of three forcing terms and four derivative
+    evaluations; the result is classical RK4's to rounding. Afterwards activations row 0 holds
+    those at the returned phase (the next sub-step's start).
+    """
+    n = n_dims
+    s0, w0, b0, end = packed_offsets(n, n_weights)
+    state = buffer[s0:w0]
+    weights = buffer[w0:b0]
+    basis = buffer[b0:end]
+    centers = row(basis, BasisRow.CENTERS, n_weights)
+    widths = row(basis, BasisRow.WIDTHS, n_weights)
+    psi_0 = row(basis, BasisRow.ACTIVATIONS, n_weights)
+    psi_1 = row(basis, BasisRow.ACTIVATIONS + 1, n_weights)
+    psi_2 = row(basis, BasisRow.ACTIVATIONS + 2, n_weights)
+    y, z, goal = row(state, StateRow.Y, n), row(state, StateRow.Z, n), row(state, StateRow.GOAL, n)
+    tau = buffer[Param.TAU]
+    n_sub = int(buffer[Param.N_SUB])
+    h = buffer[Param.DT] / n_sub
+    decay = math.exp(-buffer[Param.ALPHA_X] * h / tau)
+    half_decay = math.exp(-buffer[Param.ALPHA_X] * 0.5 * h / tau)
+    g_y0, g_y1, g_y2, g_z0, g_z1, g_z2 = gains[10:]
+    x = buffer[Param.X]
+    lo_0, hi_0, total_0 = start
+    if lo_0 < 0:
+        lo_0, hi_0, total_0 = _activations(x, centers, widths, psi_0)
+    for _ in range(n_sub):
+        x_mid, x_end = x * half_decay, x * decay
+        lo_1, hi_1, total_1 = _activations(x_mid, centers, widths, psi_1)
+        lo_2, hi_2, total_2 = _activations(x_end, centers, widths, psi_2)
+        # f(x_k) = x_k sum_i w_i psi_k,i / total_k; outside its own range each row is 0.
+        # Rows 1 and 0 take the activations folded with the forcing gains of y and of z.
+        lo, hi = min(lo_0, lo_1, lo_2), max(hi_0, hi_1, hi_2)
+        s_0, s_1, s_2 = x / total_0, x_mid / total_1, x_end / total_2
+        for i in range(lo, hi):
+            p_0, p_1, p_2 = s_0 * psi_0[i], s_1 * psi_1[i], s_2 * psi_2[i]
+            psi_1[i] = g_y0 * p_0 + g_y1 * p_1 + g_y2 * p_2
+            psi_0[i] = g_z0 * p_0 + g_z1 * p_1 + g_z2 * p_2
+        blocked = n - n % 4
+        for d in range(0, blocked, 4):
+            a0, a1, a2, a3, b0, b1, b2, b3 = _weighted_sum_pairs(weights, n_weights, psi_1,
+                                                                 psi_0, lo, hi, d, True)
+            _rk4_update(y, z, goal, cv, ca, gains, a0, b0, d)
+            _rk4_update(y, z, goal, cv, ca, gains, a1, b1, d + 1)
+            _rk4_update(y, z, goal, cv, ca, gains, a2, b2, d + 2)
+            _rk4_update(y, z, goal, cv, ca, gains, a3, b3, d + 3)
+        for d in range(blocked, n):
+            a0, _, _, _, b0, _, _, _ = _weighted_sum_pairs(weights, n_weights, psi_1, psi_0, lo,
+                                                           hi, d, False)
+            _rk4_update(y, z, goal, cv, ca, gains, a0, b0, d)
+        psi_0[:] = psi_2
+        lo_0, hi_0, total_0 = lo_2, hi_2, total_2
+        x = x_end
+    return x, lo_0, hi_0, total_0
 
 
 @njit(cache=True)
@@ -319,11 +413,14 @@ def state_block(buffer: np.ndarray, n_dims: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def _integrate(buffer, n_dims, n_weights, cv, ca) -> None:
+def _integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
     """Advance (y, z, x, t) by one control period dt in ``n_sub`` sub-steps, in place.
 
     The phase is advanced exactly, x <- x exp(-alpha_x h / tau); (y, z) by semi-implicit Euler
-    or classical RK4 with the coupling inputs held over the period.
+    or classical RK4 with the coupling inputs held over the period. ``start`` and the result
+    carry RK4's activations at the phase between calls (see :func:`_rk4_integrate`; pass
+    ``NO_ACTIVATIONS`` when the buffer may have changed since the last call); ``gains`` are
+    :func:`rk4_gains` of the buffer (:func:`step_gains`).
     """
     n = n_dims
     s0, w0, b0, end = packed_offsets(n, n_weights)
@@ -350,22 +447,13 @@ def _integrate(buffer, n_dims, n_weights, cv, ca) -> None:
                 z[d] += h * (spring + forcing[d] + ca[d]) / tau
                 y[d] += h * (z[d] + cv[d]) / tau
             x *= decay
+        start = NO_ACTIVATIONS
     else:
-        # The forcing term depends on the phase only, so RK4 needs it at x, at the midpoint
-        # (stages 2 and 3) and at the end: three phases, evaluated in one pass.
-        half_decay = math.exp(-buffer[Param.ALPHA_X] * 0.5 * h / tau)
-        f_mid = row(state, StateRow.SCRATCH + 1, n)
-        f_end = row(state, StateRow.SCRATCH + 2, n)
-        activations = basis[BasisRow.ACTIVATIONS * n_weights:]
-        for _ in range(n_sub):
-            x_mid = x * half_decay
-            x_end = x * decay
-            rk4_forcing_terms(x, x_mid, x_end, weights, centers, widths, activations, forcing,
-                              f_mid, f_end)
-            x = x_end
-            _rk4_stages(y, z, goal, forcing, f_mid, f_end, cv, ca, tau, alpha_z, beta_z, h)
+        x, lo, hi, total = _rk4_integrate(buffer, n_dims, n_weights, cv, ca, start, gains)
+        start = (lo, hi, total)
     buffer[Param.X] = x
     buffer[Param.T] += buffer[Param.DT]
+    return start
 
 
 @njit(cache=True)
@@ -387,7 +475,7 @@ def dmp_step(buffer, last_y, last_yd, coupling, n_dims, n_weights) -> int:
     for d in range(n):
         y[d] = last_y[d]
         z[d] = tau * last_yd[d] - cv_prev[d]
-    _integrate(buffer, n_dims, n_weights, cv, coupling[1])
+    _integrate(buffer, n_dims, n_weights, cv, coupling[1], NO_ACTIVATIONS, step_gains(buffer))
     for d in range(n):
         cv_prev[d] = cv[d]
         yd[d] = (z[d] + cv[d]) / tau
@@ -409,8 +497,9 @@ def dmp_rollout(buffer, n_dims, n_weights, n_steps, Y, YD) -> int:
     for d in range(n):
         Y[0, d] = y[d]
         YD[0, d] = z[d] / tau
+    start, gains = NO_ACTIVATIONS, step_gains(buffer)
     for k in range(n_steps):
-        _integrate(buffer, n_dims, n_weights, zeros, zeros)
+        start = _integrate(buffer, n_dims, n_weights, zeros, zeros, start, gains)
         for d in range(n):
             Y[k + 1, d] = y[d]
             YD[k + 1, d] = z[d] / tau
