@@ -11,6 +11,14 @@ matrix is far from normal, so its powers can grow by many orders of magnitude be
 decay (G-fig7's set-up at L = 3 has rho = 0.36 and grows 1e5-fold in 40 epochs). The error
 falls monotonically in the 2-norm, epoch by epoch, iff the induced 2-norm (largest singular
 value) of ``Q (I - L P)`` is below 1: :func:`ilc_norm_bound`, reported beside rho.
+
+That norm needs a dense SVD, O(T^3). Because ``Q (I - L P)`` is lower-triangular Toeplitz (a
+causal, time-invariant lifted map) the frequency domain bounds it from above (the
+frequency-domain monotone-convergence condition of the ILC literature): the (T+1) x (T+1)
+section of multiplication by the polynomial ``t(z) = sum_k t_k z^k`` of its first column has
+2-norm at most ``max_{|z|=1} |t(z)|``. :func:`ilc_norm_bounds` evaluates that maximum by one
+zero-padded FFT with a certified grid correction, a power-iteration lower bound beside it, and
+the exact norm only when the two straddle 1.
 """
 
 from __future__ import annotations
@@ -44,6 +52,7 @@ __all__ = [
     "DiscreteSystem",
     "IlcAnalysis",
     "IlcRun",
+    "NormBounds",
     "analyse_ilc",
     "asymptotic_error",
     "check_l",
@@ -51,7 +60,9 @@ __all__ = [
     "discretize_zoh",
     "exogenous_response",
     "ilc_norm_bound",
+    "ilc_norm_bounds",
     "ilc_stable_l_range",
+    "ilc_symbol_bound",
     "learning_matrix",
     "lifted_plant",
     "markov_parameters",
@@ -371,6 +382,146 @@ def ilc_norm_bound(P: ArrayLike, q: float, l: float) -> float:
         Filter gain (0 < q <= 1) and learning gain (>= 0).
     """
     return float(np.linalg.norm(learning_matrix(P, q, l), 2))
+
+
+#: Relative rounding allowance of the FFT sums, times ``sum_k |t_k|``: a few hundred ulps, far
+#: above the error of a radix-2 FFT of the sizes used (about log2(size) ulps).
+_FFT_ROUNDING = 1e-13
+# Power iterations of the lower bound: each costs two FFT products; the sinusoid at the
+# symbol's peak is already close to the top singular vector of a long section.
+_POWER_ITERATIONS = 4
+
+
+def _learning_column(markov: ArrayLike, q: float, l: float) -> NDArray[np.float64]:
+    """First column ``t`` of ``Q (I - L P)``: ``q (1 - l h_0), -q l h_1, ..., -q l h_T``."""
+    q, l = check_q(q), check_l(l)
+    h = check_array("markov", markov, ndim=1, min_length=1)
+    column = -q * l * h
+    column[0] += q
+    return column
+
+
+def _default_grid(n: int) -> int:
+    # >= 16 n keeps the grid correction below 1 % (1.006 at n = 801, in cache: 16384 points)
+    return max(4096, 1 << (16 * n - 1).bit_length())
+
+
+def ilc_symbol_bound(markov: ArrayLike, q: float, l: float, *, grid: int | None = None
+                     ) -> float:
+    """Upper bound of ``||Q (I - L P)||_2`` from the symbol of the lifted Toeplitz map.
+
+    ``Q (I - L P)`` is the ``N x N`` lower-triangular Toeplitz matrix of its first column
+    ``t`` (``N = T + 1``), the section of multiplication by ``t(z) = sum_k t_k z^k`` on
+    l2, so ``||Q (I - L P)||_2 <= max_w |t(e^jw)|`` for any Markov parameters (the section's
+    norm never exceeds the operator's; it tends to it as N grows). The maximum is taken on
+    ``grid`` equally spaced frequencies (one zero-padded FFT) and corrected for the points in
+    between: ``g = |t|^2`` is a trigonometric polynomial of degree ``n = N - 1``, so by
+    Bernstein's inequality ``|g''| <= n^2 max g``, and at the nearest grid point (at most
+    ``pi / grid`` away from the maximum, where g' = 0) ``g >= max g (1 - (n pi / grid)^2 / 2)``.
+    The result is ``max_grid |t| / sqrt(1 - (n pi / grid)^2 / 2)`` plus a rounding allowance
+    of ``1e-13 sum |t_k|``: never below the true 2-norm.
+
+    Parameters
+    ----------
+    markov : array_like, shape (T + 1,)
+        Markov parameters ``h(m) = C Ad^m B1`` (:func:`markov_parameters`).
+    q, l : float
+        Filter gain (0 < q <= 1) and learning gain (>= 0).
+    grid : int, optional
+        FFT size, a power of two >= 4 (T + 1); default the next power of two >= 16 (T + 1)
+        and >= 4096 (a correction factor below 1.01).
+
+    Returns
+    -------
+    float
+        Dimensionless.
+    """
+    column = _learning_column(markov, q, l)
+    n = column.size
+    if grid is None:
+        grid = _default_grid(n)
+    grid = check_int("grid", grid, minimum=4 * n)
+    if grid & (grid - 1):
+        raise InvalidInputError(f"grid must be a power of two >= {4 * n}, got {grid}")
+    peak = float(np.max(np.abs(np.fft.rfft(column, grid))))
+    spread = (n - 1) * math.pi / grid
+    return (peak / math.sqrt(1.0 - 0.5 * spread * spread)
+            + _FFT_ROUNDING * float(np.sum(np.abs(column))))
+
+
+@dataclass(frozen=True)
+class NormBounds:
+    """Bounds of the induced 2-norm ``||Q (I - L P)||_2`` of the lifted ILC (dimensionless).
+
+    Attributes
+    ----------
+    lower, upper : float
+        ``lower <= ||Q (I - L P)||_2 <= upper``; equal when ``exact``.
+    exact : bool
+        The norm was computed exactly (dense SVD) because the bounds straddled 1.
+    """
+
+    lower: float
+    upper: float
+    exact: bool
+
+    @property
+    def monotone(self) -> bool:
+        """``upper < 1``: the error's 2-norm shrinks every epoch (proven, not estimated)."""
+        return self.upper < 1.0
+
+
+def _power_lower_bound(column: NDArray[np.float64], grid: int) -> float:
+    """``max ||T v|| / ||v||`` over a few power iterations of ``T^T T`` (a lower bound of
+    ``||T||_2``), from the sinusoid at the symbol's peak; products by FFT (``T^T = J T J``)."""
+    n = column.size
+    spectrum = np.fft.rfft(column, grid)
+    peak = int(np.argmax(np.abs(spectrum)))
+    v = np.cos(2.0 * math.pi * peak / grid * np.arange(n))
+    best = 0.0
+    for _ in range(_POWER_ITERATIONS):
+        norm_v = math.sqrt(float(v @ v))
+        if norm_v == 0.0:
+            break
+        u = np.fft.irfft(spectrum * np.fft.rfft(v, grid), grid)[:n]
+        best = max(best, math.sqrt(float(u @ u)) / norm_v)
+        v = np.fft.irfft(spectrum * np.fft.rfft(u[::-1], grid), grid)[:n][::-1]
+    return max(0.0, best - _FFT_ROUNDING * float(np.sum(np.abs(column))))
+
+
+def ilc_norm_bounds(markov: ArrayLike, q: float, l: float) -> NormBounds:
+    """``||Q (I - L P)||_2`` bounded from both sides, exact only where that decides monotony.
+
+    The upper bound is :func:`ilc_symbol_bound`; below 1 (monotone) the lower one is the
+    spectral radius ``|t_0|``, else a few power iterations. When ``upper < 1`` (monotone) or
+    ``lower >= 1`` (not monotone) the answer is conclusive and costs O(T log T); otherwise
+    the lifted matrix is built and its 2-norm computed (dense SVD, O(T^3), for
+    ``T <=`` :data:`MAX_LIFTED_SAMPLES`; beyond that the bounds are returned).
+
+    Parameters
+    ----------
+    markov : array_like, shape (T + 1,)
+        Markov parameters ``h(m) = C Ad^m B1`` (:func:`markov_parameters`).
+    q, l : float
+        Filter gain (0 < q <= 1) and learning gain (>= 0).
+
+    Returns
+    -------
+    NormBounds
+    """
+    column = _learning_column(markov, q, l)
+    grid = _default_grid(column.size)
+    upper = ilc_symbol_bound(markov, q, l, grid=grid)
+    if upper < 1.0:
+        return NormBounds(float(abs(column[0])), upper, exact=False)  # the spectral radius
+    lower = min(_power_lower_bound(column, grid), upper)
+    if lower >= 1.0 or column.size - 1 > MAX_LIFTED_SAMPLES:
+        return NormBounds(lower, upper, exact=False)
+    index = np.arange(column.size)
+    lag = index[:, None] - index[None, :]
+    matrix = np.where(lag >= 0, column[np.clip(lag, 0, None)], 0.0)
+    exact = float(np.linalg.norm(matrix, 2))
+    return NormBounds(exact, exact, exact=True)
 
 
 def spectral_radius(matrix: ArrayLike) -> float:

@@ -9,6 +9,7 @@ agent 1 and -C on agent 2).
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Callable, Mapping
@@ -20,13 +21,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._errors import InvalidInputError, UnstableConfigurationWarning
 from ..analysis import (
+    NormBounds,
     check_l,
     check_q,
     coupled_state_space,
     discretize_zoh,
-    ilc_norm_bound,
+    ilc_norm_bounds,
     ilc_stable_l_range,
-    lifted_plant,
+    markov_parameters,
 )
 from ..validation import check_array, check_int, check_number, check_state
 from . import kernels as K
@@ -55,13 +57,18 @@ class ILCStability:
     stable : bool
         rho < 1: the epochs converge eventually.
     norm_bound : float or None
-        ``||Q (I - L c P)||_2`` of the lifted epoch-to-epoch map over one epoch
-        (:func:`comotion.analysis.ilc_norm_bound`) on G5's model of two spring-coupled DMPs
-        (the first agent's gains, the spring's stiffness, the control period); None when that
-        model does not apply (one agent, or no spring stiffness).
+        An upper bound of ``||Q (I - L c P)||_2``, the lifted epoch-to-epoch map over one
+        epoch, on G5's model of two spring-coupled DMPs (the first agent's gains, the spring's
+        stiffness, the control period; :func:`comotion.analysis.ilc_norm_bounds`): the
+        frequency-domain bound ``max_w |Q (1 - L c P(e^jw))|`` of the map's Markov parameters
+        (:func:`comotion.analysis.ilc_symbol_bound`) when it is below 1 or the norm is shown
+        to be >= 1, else the exact 2-norm (``norm_lower == norm_bound``). None when that model
+        does not apply (one agent, or no spring stiffness).
     monotone : bool or None
-        ``norm_bound < 1``: the error shrinks every epoch. ``stable`` and not ``monotone``
-        means the epochs can grow by orders of magnitude before they converge.
+        ``norm_bound < 1``: the error shrinks every epoch (proven). ``stable`` and not
+        ``monotone`` means the epochs can grow by orders of magnitude before they converge.
+    norm_lower : float or None
+        A lower bound of the same norm (equal to ``norm_bound`` when that is exact).
     """
 
     markov_parameter: float
@@ -70,6 +77,28 @@ class ILCStability:
     stable: bool
     norm_bound: float | None = None
     monotone: bool | None = None
+    norm_lower: float | None = None
+
+
+@functools.lru_cache(maxsize=256)
+def _lifted_norm_bounds(alpha_z: float, beta_z: float, tau: float, c: float, stiffness: float,
+                        c2: float, dt: float, n_steps: int, q: float, l: float) -> NormBounds:
+    """:func:`comotion.analysis.ilc_norm_bounds` of G5's model, once per configuration."""
+    model = coupled_state_space(alpha_z, beta_z, tau, c, stiffness, c2)
+    markov = markov_parameters(discretize_zoh(model, dt), n_steps)
+    return ilc_norm_bounds(markov, q, l)
+
+
+def _norm_text(prediction: ILCStability) -> str:
+    """What the lifted 2-norm is known to be, for a configuration not shown monotone."""
+    upper, lower = prediction.norm_bound, prediction.norm_lower
+    if lower is not None and lower >= upper:
+        return f"ILC epochs can grow before they converge: ||Q (I - L P)||_2 = {upper:.4g} >= 1"
+    if lower is not None and lower >= 1.0:
+        return (f"ILC epochs can grow before they converge: ||Q (I - L P)||_2 is between"
+                f" {lower:.4g} and {upper:.4g}, >= 1")
+    return (f"ILC epochs are not shown to shrink every epoch: ||Q (I - L P)||_2 <="
+            f" {upper:.4g}, not below 1")
 
 
 class CouplingILC:
@@ -164,7 +193,8 @@ class CouplingILC:
         bound of monotone convergence beside it (None if CB1 is unknown, e.g. measured forces of
         unknown stiffness).
 
-        ``rho`` comes from this DMP's own one-step response; ``norm_bound`` from G5's lifted
+        ``rho`` comes from this DMP's own one-step response; ``norm_bound`` (an upper bound of
+        the 2-norm, see :class:`ILCStability`; computed once per configuration) from G5's lifted
         zero-order-hold model of the two spring-coupled DMPs (first agent's alpha_z, beta_z,
         execution time; c, c2, the stiffness, dt_ and n_steps), a prediction that does not
         see the RBF encoding of F_c. The divergence stop of :meth:`learn` watches the real
@@ -175,22 +205,24 @@ class CouplingILC:
             return None
         effective = self.coupled.c * cb1
         rho = abs(self.q * (1.0 - self.l * effective))
-        norm = self._norm_bound(stiffness)
+        bounds = self._norm_bounds(stiffness)
+        if bounds is None:
+            return ILCStability(cb1, rho, ilc_stable_l_range(self.q, effective), rho < 1.0)
         return ILCStability(cb1, rho, ilc_stable_l_range(self.q, effective), rho < 1.0,
-                            norm, None if norm is None else norm < 1.0)
+                            bounds.upper, bounds.monotone, bounds.lower)
 
-    def _norm_bound(self, stiffness: float | None) -> float | None:
-        """||Q (I - L P)||_2 on G5's lifted model of two spring-coupled DMPs (analysis)."""
+    def _norm_bounds(self, stiffness: float | None) -> NormBounds | None:
+        """Bounds of ||Q (I - L P)||_2 on G5's lifted model of two spring-coupled DMPs."""
         coupled = self.coupled
         if stiffness is None:
             stiffness = getattr(coupled.source, "stiffness", None)
         if stiffness is None or len(coupled.dmps) != 2:
             return None
         dmp = coupled.dmps[0]
-        model = coupled_state_space(dmp.alpha_z, dmp.beta_z, dmp.execution_time_, coupled.c,
-                                    stiffness, coupled.effective_c2)
-        P = lifted_plant(discretize_zoh(model, coupled.dt_), coupled.n_steps)
-        return ilc_norm_bound(P, self.q, self.l)
+        return _lifted_norm_bounds(float(dmp.alpha_z), float(dmp.beta_z),
+                                   float(dmp.execution_time_), float(coupled.c),
+                                   float(stiffness), float(coupled.effective_c2),
+                                   float(coupled.dt_), int(coupled.n_steps), self.q, self.l)
 
     def _warn_if_unstable(self, stiffness: float | None = None) -> None:
         if self._warned:
@@ -201,8 +233,7 @@ class CouplingILC:
             return
         if prediction.stable and prediction.monotone is False:
             warnings.warn(
-                f"ILC epochs can grow before they converge: ||Q (I - L P)||_2 ="
-                f" {prediction.norm_bound:.4g} >= 1 although rho = {prediction.rho:.4g} < 1"
+                f"{_norm_text(prediction)} although rho = {prediction.rho:.4g} < 1"
                 f" (L = {self.l:g}, Q = {self.q:g}, c = {self.coupled.c:g}); learning stops if"
                 f" an epoch's error exceeds {self.divergence_factor:g} x the first's",
                 UnstableConfigurationWarning,
