@@ -24,7 +24,9 @@ Three published selection rules, each kept to its own cost:
     :func:`_williams_kernel`); a merge costs three overlap integrals per remaining pair, and
     the overlaps of a new pair run only over the clusters merged so far (for a singleton
     the current and the original component cancel), so a dense mixture still costs O(n^3)
-    overlaps in all: every candidate's ISE changes at every merge.
+    overlaps in all: every candidate's ISE changes at every merge. In 3-D each pair's merged
+    moments are kept from its creation, so the update costs the three overlaps alone (about
+    5e8 of them for 1000 -> 10, some 50 ns each).
     Williams also considers deleting a component; that action is not offered here because
     every observation must stay in a cluster (its label feeds the opinion pool) and under a
     deviation bound a deletion is always admissible.
@@ -702,10 +704,26 @@ def _merge_3d(w: Floats, mu: Floats, cov: Floats, k: int, l: int) -> tuple[
 
 
 @njit(cache=True, inline="always")
-def _change_3d(w: Floats, mu: Floats, cov: Floats, k: int, l: int, i: int, j: int,
-               new_w: Floats, new_mu: Floats, new_cov: Floats) -> float:
+def _pair_moments(moments: Floats, k: int, l: int) -> tuple[
+        float, float, float, float, float, float, float, float, float, float]:
+    """The stored :func:`_merge_3d` of the pair (k, l), k < l."""
+    v = moments[k, l]
+    return v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9]
+
+
+@njit(cache=True, inline="always")
+def _store_moments(moments: Floats, k: int, l: int, w: Floats, mu: Floats,
+                   cov: Floats) -> None:
+    """Keep :func:`_merge_3d` of the pair (k, l), k < l, until k or l is merged."""
+    v = moments[k, l]
+    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9] = _merge_3d(w, mu, cov, k, l)
+
+
+@njit(cache=True, inline="always")
+def _change_3d(moments: Floats, w: Floats, mu: Floats, cov: Floats, k: int, l: int, i: int,
+               j: int, new_w: Floats, new_mu: Floats, new_cov: Floats) -> float:
     """<m_kl, q_new - q_i - q_j> in 3-D on scalars; NaN: use :func:`_change`."""
-    mw, m0, m1, m2, s00, s10, s11, s20, s21, s22 = _merge_3d(w, mu, cov, k, l)
+    mw, m0, m1, m2, s00, s10, s11, s20, s21, s22 = _pair_moments(moments, k, l)
     change = -_overlap_3d(mw, m0, m1, m2, s00, s10, s11, s20, s21, s22, w, mu, cov, i)
     change -= _overlap_3d(mw, m0, m1, m2, s00, s10, s11, s20, s21, s22, w, mu, cov, j)
     change += _overlap_3d(mw, m0, m1, m2, s00, s10, s11, s20, s21, s22, new_w, new_mu,
@@ -744,9 +762,13 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
     admissible = np.zeros((n, n), dtype=np.bool_)
     merged_originals = np.empty(n, dtype=np.int64)  # originals not in a singleton, in order
     n_merged = 0
+    # the merged moments of every pair (3-D): the same for a pair until one of it is merged
+    moments = np.empty((n, n, 10) if d == 3 else (1, 1, 10))
     for k in range(n):
         for l in range(k + 1, n):
             change2[k, l], admissible[k, l] = _new_pair(k, l, w, mu, cov, gram, bound2, m)
+            if d == 3:
+                _store_moments(moments, k, l, w, mu, cov)
     new_w = np.empty(1)
     new_mu = np.empty((1, d))
     new_cov = np.empty((1, d, d))
@@ -763,7 +785,8 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
                     owner[k] = i
             return _REACHED
         new_w[0] = _merge_pair(w, mu, cov, i, j, new_mu[0], new_cov[0])
-        _update_crosses(i, j, w, mu, cov, new_w, new_mu, new_cov, cross, admissible, alive, m)
+        _update_crosses(i, j, w, mu, cov, new_w, new_mu, new_cov, cross, admissible, alive,
+                        moments, m)
         for k in range(n):
             if alive[k] and k != i and k != j:
                 new_row[k] = _overlap(w, mu, cov, k, new_w, new_mu, new_cov, 0, m.work,
@@ -791,8 +814,11 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
             if alive[k] and k != i:
                 a, b = (i, k) if i < k else (k, i)
                 change2[a, b], admissible[a, b] = _new_pair(a, b, w, mu, cov, gram, bound2, m)
-                x = (_cross_3d(a, b, w, mu, cov, alive, size, w0, mu0, cov0,
-                               merged_originals[:n_merged]) if d == 3 else np.nan)
+                x = np.nan
+                if d == 3:
+                    _store_moments(moments, a, b, w, mu, cov)
+                    x = _cross_3d(moments, a, b, w, mu, cov, alive, size, w0, mu0, cov0,
+                                  merged_originals[:n_merged])
                 if np.isnan(x):
                     m.w[0] = _merge_pair(w, mu, cov, a, b, m.mu[0], m.cov[0])
                     x = _against_residual(
@@ -841,11 +867,11 @@ def _against_residual(wa: Floats, ma: Floats, sa: Floats, a: int, with_clusters:
 
 
 @njit(cache=True)
-def _cross_3d(k: int, l: int, w: Floats, mu: Floats, cov: Floats, alive: NDArray[np.bool_],
-              size: Ints, w0: Floats, mu0: Floats, cov0: Floats,
+def _cross_3d(moments: Floats, k: int, l: int, w: Floats, mu: Floats, cov: Floats,
+              alive: NDArray[np.bool_], size: Ints, w0: Floats, mu0: Floats, cov0: Floats,
               merged_originals: Ints) -> float:
     """X_kl = <m_kl, q - p> in 3-D on scalars, as :func:`_against_residual`; NaN: use it."""
-    mw, m0, m1, m2, s00, s10, s11, s20, s21, s22 = _merge_3d(w, mu, cov, k, l)
+    mw, m0, m1, m2, s00, s10, s11, s20, s21, s22 = _pair_moments(moments, k, l)
     value = 0.0
     for c in range(w.shape[0]):
         if alive[c] and size[c] > 1:
@@ -859,7 +885,7 @@ def _cross_3d(k: int, l: int, w: Floats, mu: Floats, cov: Floats, alive: NDArray
 def _update_crosses(i: int, j: int, w: Floats, mu: Floats, cov: Floats, new_w: Floats,
                     new_mu: Floats, new_cov: Floats, cross: Floats,
                     admissible: NDArray[np.bool_], alive: NDArray[np.bool_],
-                    m: _Merged) -> None:
+                    moments: Floats, m: _Merged) -> None:
     """X_kl += <m_kl, q_new - q_i - q_j> for every live pair apart from i and j.
 
     A pair beyond the deviation bound stays so until it is replaced (and its X computed
@@ -872,8 +898,8 @@ def _update_crosses(i: int, j: int, w: Floats, mu: Floats, cov: Floats, new_w: F
         for l in range(k + 1, n):
             if not alive[l] or l in (i, j) or not admissible[k, l]:
                 continue
-            change = (_change_3d(w, mu, cov, k, l, i, j, new_w, new_mu, new_cov) if d == 3
-                      else np.nan)
+            change = (_change_3d(moments, w, mu, cov, k, l, i, j, new_w, new_mu, new_cov)
+                      if d == 3 else np.nan)
             if np.isnan(change):
                 change = _change(w, mu, cov, k, l, i, j, new_w, new_mu, new_cov, m)
             cross[k, l] += change
