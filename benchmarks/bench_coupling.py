@@ -7,14 +7,29 @@
   ``CouplingTermDualCartesianDistance`` (its default int_dt = 1 ms, i.e. 5 sub-steps per 5 ms
   step; it also integrates the two orientations, which the cooperative step of G3 does not need).
 * One whole G-fig7 learning run (10 epochs of 4 s at 200 Hz, fits included), compiled epochs
-  against the same run stepped through the Plant protocol in Python.
+  against the same run stepped through the Plant protocol in Python. Each run has its own
+  learning gain (L = 1 within 1e-12), so the monotone-convergence check, cached per
+  configuration, is computed in every run.
+* That check alone: the frequency-domain bound of ||Q (I - L P)||_2 from the Markov parameters
+  (``comotion.analysis.ilc_norm_bounds``) against the dense SVD norm of the 801 x 801 lifted map
+  (``ilc_norm_bound`` of ``lifted_plant``), both from G-fig7's discretised model.
 """
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from _timing import median_seconds, row
+from comotion.analysis import (
+    coupled_state_space,
+    discretize_zoh,
+    ilc_norm_bound,
+    ilc_norm_bounds,
+    lifted_plant,
+    markov_parameters,
+)
 from comotion.coupling import CooperativeDMP, CouplingILC, LearnedCouplingTerm, VirtualSpring
 from comotion.coupling import kernels as K
 from comotion.dmp.kernels import all_finite
@@ -26,6 +41,8 @@ from comotion.sim.ideal import IdealPlant
 PARAMS = GFig7Params()
 
 STEPS = 400
+# a distinct gain for every learning run, so that no run finds its check in the cache
+_GAINS = (PARAMS.l * (1.0 + 1e-12 * i) for i in itertools.count(1))
 
 
 def _coupled(learned: bool = True) -> CooperativeDMP:
@@ -76,7 +93,7 @@ def _peer_steps(peer) -> None:
 
 
 def _learn(stepped: bool) -> None:
-    learner = CouplingILC(_coupled(learned=False), q=PARAMS.q, l=PARAMS.l)
+    learner = CouplingILC(_coupled(learned=False), q=PARAMS.q, l=next(_GAINS))
     plant = IdealPlant(2, 3, PARAMS.dt)
     if not stepped:
         learner.learn(plant, epochs=PARAMS.epochs)
@@ -86,6 +103,31 @@ def _learn(stepped: bool) -> None:
         while not learner.epoch_done:
             m = plant.step(learner.step(m))
         learner.finish_epoch(m)
+
+
+def _fig7_system():
+    """G-fig7's discretised model as the learner builds it, and its samples per epoch."""
+    coupled = _coupled(learned=False)
+    dmp = coupled.dmps[0]
+    model = coupled_state_space(dmp.alpha_z, dmp.beta_z, dmp.execution_time_, coupled.c,
+                                coupled.source.stiffness, coupled.effective_c2)
+    return discretize_zoh(model, coupled.dt_), coupled.n_steps
+
+
+def _check_rows(repeat: int) -> list[dict]:
+    system, n_steps = _fig7_system()
+    bounds = ilc_norm_bounds(markov_parameters(system, n_steps), PARAMS.q, PARAMS.l)
+    exact = ilc_norm_bound(lifted_plant(system, n_steps), PARAMS.q, PARAMS.l)
+    fast = median_seconds(lambda: ilc_norm_bounds(markov_parameters(system, n_steps),
+                                                  PARAMS.q, PARAMS.l), repeat=repeat)
+    dense = median_seconds(lambda: ilc_norm_bound(lifted_plant(system, n_steps), PARAMS.q,
+                                                  PARAMS.l), repeat=max(1, repeat // 2))
+    return [row(f"G-fig7 monotone check, {n_steps + 1} samples: frequency-domain bound", fast,
+                peer=f"dense SVD of the {n_steps + 1} x {n_steps + 1} lifted map",
+                peer_seconds=dense,
+                notes=f"bound {bounds.upper:.6f} (lower {bounds.lower:.4f}, exact"
+                      f" {bounds.exact}) vs SVD norm {exact:.6f}; monotone"
+                      f" {bounds.monotone} / {exact < 1.0}")]
 
 
 def _empty_calls(flag: np.ndarray) -> None:
@@ -115,5 +157,6 @@ def run(quick: bool) -> list[dict]:
             peer_seconds=peer_step),
         row("G-fig7 learning run, 10 epochs x 800 steps, compiled epochs", fast,
             peer="same run stepped through the Plant protocol", peer_seconds=stepped,
-            target="< 0.2 s"),
+            target="<= 40 ms, the monotone check computed in every run"),
+        *_check_rows(repeat),
     ]
