@@ -349,12 +349,7 @@ def _rk4_integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
     those at the returned phase (the next sub-step's start).
     """
     n = n_dims
-    s0, w0, b0, end = packed_offsets(n, n_weights)
-    state = buffer[s0:w0]
-    weights = buffer[w0:b0]
-    basis = buffer[b0:end]
-    centers = row(basis, BasisRow.CENTERS, n_weights)
-    widths = row(basis, BasisRow.WIDTHS, n_weights)
+    state, weights, basis, centers, widths = _blocks(buffer, n_dims, n_weights)
     psi_0 = row(basis, BasisRow.ACTIVATIONS, n_weights)
     psi_1 = row(basis, BasisRow.ACTIVATIONS + 1, n_weights)
     psi_2 = row(basis, BasisRow.ACTIVATIONS + 2, n_weights)
@@ -413,6 +408,16 @@ def state_block(buffer: np.ndarray, n_dims: int) -> np.ndarray:
 
 
 @njit(cache=True)
+def _blocks(buffer, n_dims, n_weights):
+    """The state, weights and basis blocks of a phase-DMP buffer, and the basis' centres and
+    widths rows."""
+    s0, w0, b0, end = packed_offsets(n_dims, n_weights)
+    basis = buffer[b0:end]
+    return (buffer[s0:w0], buffer[w0:b0], basis, row(basis, BasisRow.CENTERS, n_weights),
+            row(basis, BasisRow.WIDTHS, n_weights))
+
+
+@njit(cache=True)
 def _integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
     """Advance (y, z, x, t) by one control period dt in ``n_sub`` sub-steps, in place.
 
@@ -423,12 +428,7 @@ def _integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
     :func:`rk4_gains` of the buffer (:func:`step_gains`).
     """
     n = n_dims
-    s0, w0, b0, end = packed_offsets(n, n_weights)
-    state = buffer[s0:w0]
-    weights = buffer[w0:b0]
-    basis = buffer[b0:end]
-    centers = row(basis, BasisRow.CENTERS, n_weights)
-    widths = row(basis, BasisRow.WIDTHS, n_weights)
+    state, weights, basis, centers, widths = _blocks(buffer, n_dims, n_weights)
     psi = row(basis, BasisRow.ACTIVATIONS, n_weights)
     y, z, goal = row(state, StateRow.Y, n), row(state, StateRow.Z, n), row(state, StateRow.GOAL, n)
     tau = buffer[Param.TAU]
