@@ -11,6 +11,7 @@ import math
 import warnings
 
 import numpy as np
+import numpy.linalg._linalg as np_linalg
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -47,7 +48,8 @@ def test_the_symbol_bound_is_never_below_the_exact_norm(markov, q, l):
     n = len(markov)
     assert ilc_symbol_bound(markov, q, l, grid=1 << (4 * n - 1).bit_length()) >= exact
     bounds = ilc_norm_bounds(markov, q, l)
-    assert bounds.lower <= exact * (1 + 1e-12) and exact <= bounds.upper
+    # the exact path's matrix is built from the column: the same norm to rounding
+    assert bounds.lower <= exact * (1 + 1e-12) and exact <= bounds.upper * (1 + 1e-12)
     if abs(exact - 1.0) > 1e-9:  # monotone is decided exactly: by a bound or by the SVD
         assert bounds.monotone == (exact < 1.0)
 
@@ -66,7 +68,7 @@ def test_on_stable_state_space_systems_the_bound_holds(n, radius, angle, q, l, s
     markov = [C @ np.linalg.matrix_power(Ad, m) @ B for m in range(n)]
     exact = _exact(markov, q, l)
     bounds = ilc_norm_bounds(markov, q, l)
-    assert bounds.lower <= exact * (1 + 1e-12) <= bounds.upper * (1 + 1e-12)
+    assert bounds.lower <= exact * (1 + 1e-12) and exact <= bounds.upper * (1 + 1e-12)
     assert ilc_symbol_bound(markov, q, l, grid=1 << (4 * n - 1).bit_length()) >= exact
 
 
@@ -106,18 +108,18 @@ def test_between_the_bounds_the_exact_norm_decides():
 
 
 def _no_dense_svd(monkeypatch):
+    """Make numpy's matrix 2-norm (and every SVD it runs) raise.
+
+    The SVD is patched where ``np.linalg.norm`` looks it up, inside numpy's linalg module, not
+    as ``np.linalg.svd`` or ``np.linalg.norm``: numba resolves those names when it compiles, and
+    a compilation elsewhere must not see a stand-in.
+    """
     def refuse(*args, **kwargs):
         raise AssertionError("a dense SVD ran on the fast path")
 
-    norm = np.linalg.norm
-
-    def vector_norm_only(x, ord=None, *args, **kwargs):
-        if np.ndim(x) == 2 and ord in (2, -2, "nuc"):
-            refuse()
-        return norm(x, ord, *args, **kwargs)
-
-    monkeypatch.setattr(np.linalg, "svd", refuse)
-    monkeypatch.setattr(np.linalg, "norm", vector_norm_only)
+    monkeypatch.setattr(np_linalg, "svd", refuse)
+    with pytest.raises(AssertionError, match="a dense SVD ran"):
+        np.linalg.norm(np.eye(3), 2)
 
 
 def test_a_conclusive_bound_needs_no_dense_svd(monkeypatch):
