@@ -301,6 +301,12 @@ def bench_west(quick: bool) -> list[dict[str, Any]]:
                 notes=f"same clusters as the numpy version: {same}; {cpu}; {_load()}")]
 
 
+def _cross_updates(n: int, target: int = 10) -> int:
+    """Overlap integrals of Williams' cross-term updates, n -> target on a dense mixture:
+    three per live pair apart from the merged two, at every merge but the last."""
+    return sum(3 * (c - 2) * (c - 3) // 2 for c in range(target + 2, n + 1))
+
+
 def bench_williams(quick: bool) -> list[dict[str, Any]]:
     reduce(random_mixture(20), "williams", n_components=2)
     peer_n = 100
@@ -321,7 +327,8 @@ def bench_williams(quick: bool) -> list[dict[str, Any]]:
         row(f"williams {n} -> 10 components, 3-D (numba, cached ISE terms)", ours,
             target="< 5 s at 1000 -> 10",
             notes=f"one run, CPU time {cpu:.3g} s; O(n^3) overlap integrals on a dense"
-                  f" mixture (the full run times 1000 -> 10); {_load()}"),
+                  f" mixture: {_cross_updates(n):.3g} in the cross-term updates alone (the"
+                  f" full run times 1000 -> 10); {_load()}"),
     ]
 
 
