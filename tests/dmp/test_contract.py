@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from comotion import InvalidInputError
-from comotion.dmp import DMP, TimeDMP, kernels
+from comotion.dmp import DMP, MAX_ALPHA_X, CartesianDMP, TimeDMP, exponential_phase_basis, kernels
 
 
 def _demo_dmp(integrator="rk4", dt=0.01, int_dt=None):
@@ -130,3 +130,17 @@ def test_named_layouts_cover_the_buffer():
     assert dmp.kernel_buffer[kernels.Param.TAU] == dmp.execution_time_
     assert dmp.kernel_buffer[kernels.Param.DT] == dmp.dt_
     assert int(kernels.Status.OK) == 0 and int(kernels.Status.NON_FINITE_INPUT) == 1
+
+
+@pytest.mark.parametrize("make", [
+    lambda a: DMP(2, alpha_x=a),
+    lambda a: CartesianDMP(alpha_x=a),
+    lambda a: exponential_phase_basis(10, a),
+])
+def test_a_phase_decay_rate_whose_widths_overflow_is_refused(make):
+    """exp(-alpha_x) spacing squared underflows past alpha_x ~ 350: the widths would be inf."""
+    with pytest.raises(InvalidInputError,
+                       match=r"^alpha_x must be a number > 0 and <= 100, got 474\.0$"):
+        make(474.0)
+    centers, widths = exponential_phase_basis(1000, MAX_ALPHA_X)
+    assert np.all(np.isfinite(widths)) and np.all(centers > 0.0)

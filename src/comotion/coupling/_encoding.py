@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._errors import InvalidInputError
-from ..dmp import DMP, exponential_phase_basis, fit_weights, normalized_rbf
+from ..dmp import DMP, check_alpha_x, exponential_phase_basis, fit_weights, normalized_rbf
 from ..validation import check_array, check_int, check_number, check_state
 
 __all__ = ["LearnedCouplingTerm"]
@@ -61,7 +61,7 @@ class LearnedCouplingTerm:
         self.n_dims = check_int("n_dims", n_dims, minimum=1)
         self.n_basis = check_int("n_basis", n_basis, minimum=1)
         self.duration = check_number("duration", duration, minimum=0.0, exclusive_minimum=True)
-        self.alpha_x = check_number("alpha_x", alpha_x, minimum=0.0, exclusive_minimum=True)
+        self.alpha_x = check_alpha_x(alpha_x)
         self.multiply_by_phase = bool(multiply_by_phase)
         self.regularization = check_number("regularization", regularization, minimum=0.0)
         self.centers, self.widths = exponential_phase_basis(self.n_basis, self.alpha_x)

@@ -31,6 +31,8 @@ at the execution time, for the demonstration's start and goal and (by linearity)
 
 from . import kernels
 from ._basis import (
+    MAX_ALPHA_X,
+    check_alpha_x,
     exponential_phase_basis,
     fit_weights,
     fit_weights_ending_at,
@@ -49,12 +51,14 @@ __all__ = [
     "DMP",
     "FORCING_SCALINGS",
     "INTEGRATORS",
+    "MAX_ALPHA_X",
     "MAX_INTEGRATION_STEPS",
     "MAX_STEPS",
     "STABILITY_MARGIN",
     "CartesianDMP",
     "CouplingTerm",
     "TimeDMP",
+    "check_alpha_x",
     "check_pose",
     "exponential_phase_basis",
     "fit_weights",

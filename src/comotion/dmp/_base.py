@@ -28,7 +28,13 @@ from ..validation import (
     check_state,
 )
 from . import kernels as K
-from ._basis import exponential_phase_basis, fit_weights, fit_weights_ending_at, normalized_rbf
+from ._basis import (
+    check_alpha_x,
+    exponential_phase_basis,
+    fit_weights,
+    fit_weights_ending_at,
+    normalized_rbf,
+)
 from ._common import check_run_steps, check_step_count, check_step_status
 from ._coupling import CouplingTerm
 from ._stability import INTEGRATORS, plan_sub_steps, stable_step_bound
@@ -216,7 +222,7 @@ class PhaseDMPBase(DMPBase):
     ) -> None:
         self.alpha_z = check_positive("alpha_z", alpha_z)
         self.beta_z = self.alpha_z / 4.0 if beta_z is None else check_positive("beta_z", beta_z)
-        self.alpha_x = check_positive("alpha_x", alpha_x)
+        self.alpha_x = check_alpha_x(alpha_x)
         self.integrator = check_choice("integrator", integrator, INTEGRATORS)
 
     def _pack_parameters(self, execution_time: float, dt: float, n_sub: int) -> None:

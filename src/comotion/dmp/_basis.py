@@ -12,6 +12,17 @@ from ..validation import check_array, check_int, check_number
 __all__ = ["exponential_phase_basis", "fit_weights", "fit_weights_ending_at", "normalized_rbf"]
 
 
+#: Largest phase decay rate: the phase ends at exp(-alpha_x) and the RBF widths grow as
+#: exp(2 alpha_x); beyond about 350 they overflow, and common choices are 1 to 25.
+MAX_ALPHA_X = 100.0
+
+
+def check_alpha_x(alpha_x: float) -> float:
+    """``alpha_x`` as a float in (0, :data:`MAX_ALPHA_X`]; else :class:`InvalidInputError`."""
+    return check_number("alpha_x", alpha_x, minimum=0.0, maximum=MAX_ALPHA_X,
+                        exclusive_minimum=True)
+
+
 def exponential_phase_basis(
     n_weights: int, alpha_x: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -26,7 +37,7 @@ def exponential_phase_basis(
     centers, widths : ndarray, shape (n_weights,)
     """
     n_weights = check_int("n_weights_per_dim", n_weights, minimum=1)
-    alpha_x = check_number("alpha_x", alpha_x, minimum=0.0, exclusive_minimum=True)
+    alpha_x = check_alpha_x(alpha_x)
     centers = np.exp(-alpha_x * np.linspace(0.0, 1.0, n_weights))
     if n_weights == 1:
         return centers, np.ones(1)
