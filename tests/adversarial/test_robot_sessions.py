@@ -1,9 +1,9 @@
-"""Issue 11.3: a session belongs to the client that opened it; beyond loopback, a shared key.
+"""A session belongs to the client that opened it; beyond loopback, a shared key.
 
 Client A streams to a lockstep server on 127.0.0.1 while a second socket (another port) sends a
 RESET and commands: they are refused with one ERROR line and counted, the arm is not moved, and
 A carries on. With a shared key, datagrams with a bad or missing HMAC tag are dropped and
-counted.
+counted (a plain packet or HELLO that fails gets one unauthenticated notice, nothing more).
 """
 
 from __future__ import annotations
@@ -25,9 +25,12 @@ from comotion.robot import (
     RobotConnectionError,
     RobotServer,
     UdpPlant,
+    Stage,
     decode,
     encode,
+    handshake_key,
     read_key,
+    seal,
 )
 from comotion.sim.mujoco import MujocoPlant
 
@@ -41,20 +44,24 @@ def plant() -> RecordingPlant:
     return RecordingPlant(MujocoPlant("table-contact", axes="z"))
 
 
-def ask(sock: socket.socket, data: bytes, address: tuple[str, int],
-        key: bytes | None = None) -> object:
+def ask(sock: socket.socket, data: bytes, address: tuple[str, int]) -> object:
     """Send one datagram and return the decoded answer, or None if none comes in 0.3 s."""
     sock.sendto(data, address)
     sock.settimeout(0.3)
     try:
-        return decode(sock.recv(8192), key)
+        return decode(sock.recv(8192))
     except TimeoutError:
         return None
 
 
-def reset_packet(seq: int, z: float, key: bytes | None = None) -> bytes:
+def reset_packet(seq: int, z: float) -> bytes:
     return encode(PacketType.RESET, seq, time.monotonic(), 1, 1, np.array([z]),
-                  flags=MODE_CODES["lockstep"], key=key)
+                  flags=MODE_CODES["lockstep"])
+
+
+def hello(seq: int, z: float, key: bytes) -> bytes:
+    """The first datagram of a handshake under ``key``."""
+    return seal(reset_packet(seq, z), Stage.HELLO, handshake_key(key), b"n" * 32)
 
 
 def test_another_client_cannot_take_over_a_live_session(plant: RecordingPlant) -> None:
@@ -99,25 +106,30 @@ def test_with_a_key_bad_and_missing_tags_are_dropped_and_counted(plant: Recordin
             socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as forger:
         owner.reset([[0.9]])
         good = owner.step([[0.9]])
-        forged = ask(forger, reset_packet(1, 0.7, key=b"not-the-key-0123456789"),
-                     server.address)
-        untagged = ask(forger, reset_packet(2, 0.7), server.address)
-        flipped = bytearray(reset_packet(3, 0.7, key=KEY))
+        answers = [ask(forger, hello(1, 0.7, b"not-the-key-0123456789"), server.address),
+                   ask(forger, reset_packet(2, 0.7), server.address)]
+        flipped = bytearray(hello(3, 0.7, KEY))
         flipped[-1] ^= 1
-        tampered = ask(forger, bytes(flipped), server.address)
+        answers.append(ask(forger, bytes(flipped), server.address))
         owner.step([[0.9]])
         assert server.stats["bad_tag"] == 3 and server.stats["resets"] == 1
-    assert (forged, untagged, tampered) == (None, None, None)  # no answer at all
+        assert server.stats["challenges"] == 1  # the owner's only
+    for answer in answers:  # a notice without a secret, no challenge, nothing moved
+        assert answer.type is PacketType.ERROR and answer.error is ErrorCode.AUTH_FAILED
+        assert answer.text == ("authentication failed: this server drops datagrams that are "
+                               "not authenticated under its shared key")
     assert good.position[0, 0] == pytest.approx(0.9, abs=2e-3)
 
 
 def test_a_client_without_the_key_gets_no_session(plant: RecordingPlant) -> None:
     with RobotServer(plant, mode="lockstep", key=KEY) as server, \
             UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep",
-                     reset_timeout_s=0.3) as client, \
-            pytest.raises(RobotConnectionError, match="no state from the robot server"):
-        client.reset([[0.9]])
-    assert server.stats["bad_tag"] >= 1 and server.stats["resets"] == 0
+                     reset_timeout_s=0.3) as client:
+        with pytest.raises(RobotConnectionError) as info:
+            client.reset([[0.9]])
+        assert server.stats["bad_tag"] >= 1 and server.stats["resets"] == 0
+    assert str(info.value) == ("robot server: authentication failed: this server drops "
+                               "datagrams that are not authenticated under its shared key")
 
 
 def test_beyond_loopback_a_key_is_required(plant: RecordingPlant) -> None:
@@ -138,6 +150,7 @@ def test_serve_refuses_a_public_address_without_a_key(capsys: pytest.CaptureFixt
 def test_key_files_are_read_and_checked(tmp_path: Path) -> None:
     path = tmp_path / "robot.key"
     path.write_bytes(KEY + b"\n")
+    path.chmod(0o600)
     assert read_key(path) == KEY
     path.write_bytes(b"short\n")
     with pytest.raises(FileFormatError) as info:

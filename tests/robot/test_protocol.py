@@ -99,7 +99,7 @@ def test_exact_reasons() -> None:
     nan = _rechecksum(good[:-8] + struct.pack("<d", float("nan")))
     with pytest.raises(MalformedPacketError) as info:
         decode(nan)
-    assert str(info.value) == "COMMAND payload holds NaN or infinite values"
+    assert str(info.value) == "COMMAND payload holds NaN or infinite values (value 0 of 1 is nan)"
 
 
 def test_encode_checks_sizes() -> None:
@@ -128,18 +128,38 @@ def test_the_protocol_layout_is_what_the_plant_measures_and_the_client_reads() -
         np.testing.assert_array_equal(fields[name], measurement.extra[name])
 
 
-def test_a_key_tags_every_datagram() -> None:
-    from comotion.robot import AuthenticationError
+def test_hkdf_gives_the_rfc_5869_test_vector() -> None:
+    from comotion.robot import hkdf
 
-    key = b"k" * 32
-    data = encode(PacketType.COMMAND, 7, 1.0, 1, 2, np.array([0.1, 0.2]), key=key)
-    assert decode(data, key).seq == 7
-    assert len(data) == len(encode(PacketType.COMMAND, 7, 1.0, 1, 2, np.array([0.1, 0.2]))) + 32
-    for bad in (data[:-1] + bytes([data[-1] ^ 1]), data[:-32], b""):
+    okm = hkdf(bytes([0x0B] * 22), salt=bytes(range(13)), info=bytes(range(0xF0, 0xFA)),
+               length=42)
+    assert okm.hex() == ("3cb25f25faacd57a90434f64d0362f2a2d2d0a90cf1a5a4c5db02d56ecc4c5bf"
+                         "34007208d5b887185865")
+
+
+def test_a_session_tag_binds_the_session_and_the_direction() -> None:
+    from comotion.robot import AuthenticationError, SessionKeys, Stage, check_tag, seal, unseal
+
+    key = bytes(range(32))
+    keys = SessionKeys.derive(key, b"c" * 32, b"s" * 32)
+    other = SessionKeys.derive(key, b"c" * 32, b"t" * 32)  # another server nonce
+    packet = encode(PacketType.COMMAND, 7, 1.0, 1, 2, np.array([0.1, 0.2]))
+    data = seal(packet, Stage.SESSION, keys.client, keys.session_id, 0)
+    trailer = unseal(data)
+    assert (trailer.stage, trailer.session_id, trailer.packet) == (Stage.SESSION,
+                                                                   keys.session_id, packet)
+    assert decode(trailer.packet).seq == 7 and len(data) == len(packet) + 2 + 8 + 2 + 32
+    check_tag(data, keys.client)
+    assert keys.session_id != other.session_id
+    flipped = data[:-1] + bytes([data[-1] ^ 1])
+    for bad, mac_key in ((flipped, keys.client), (data, keys.server), (data, other.client)):
         with pytest.raises(AuthenticationError) as info:
-            decode(bad, key)
+            check_tag(bad, mac_key)
         assert str(info.value) == ("packet authentication tag (HMAC-SHA256) does not match "
                                    "the shared key")
+    with pytest.raises(AuthenticationError) as info:
+        unseal(packet)  # no trailer
+    assert str(info.value) == "datagram carries no authentication trailer"
 
 
 def test_a_state_field_of_the_wrong_size_is_refused_not_cut() -> None:

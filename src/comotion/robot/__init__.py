@@ -11,8 +11,20 @@ itself a plant, so skills and learners run unchanged against it, the ideal plant
 :func:`run_skill` runs a saved skill in a scene through the loop (``comotion skill run``).
 """
 
-from ._client import RobotConnectionError, UdpPlant
+from ._client import ResetIncompleteError, RobotConnectionError, UdpPlant
 from ._faults import FaultyLink, LinkFaults, junk_flood
+from ._handshake import (
+    AUTH_VERSION,
+    COOKIE_LIFETIME_S,
+    SessionKeys,
+    Stage,
+    Trailer,
+    check_tag,
+    handshake_key,
+    hkdf,
+    seal,
+    unseal,
+)
 from ._protocol import (
     MODE_CODES,
     MODES,
@@ -27,11 +39,14 @@ from ._protocol import (
     Flag,
     MalformedPacketError,
     Mode,
+    NonFiniteValuesError,
     Packet,
     PacketType,
     UnsupportedVersionError,
+    check_key,
     check_mode,
     decode,
+    dt_code,
     encode,
     joint_count,
     read_key,
@@ -58,6 +73,8 @@ from ._server import RobotServer
 from ._skill_run import EpochSummary, SkillRun, run_skill
 
 __all__ = [
+    "AUTH_VERSION",
+    "COOKIE_LIFETIME_S",
     "MODES",
     "MODE_CODES",
     "OBJECT_FIELDS",
@@ -74,22 +91,32 @@ __all__ = [
     "LinkFaults",
     "MalformedPacketError",
     "Mode",
+    "NonFiniteValuesError",
     "Packet",
     "PacketType",
+    "ResetIncompleteError",
     "RobotConnectionError",
     "RobotServer",
     "SafePlant",
     "SafetyFilter",
     "SafetyLimits",
+    "SessionKeys",
     "SessionRecorder",
     "SkillRun",
+    "Stage",
+    "Trailer",
     "UdpPlant",
     "UnsupportedVersionError",
     "check_command",
+    "check_key",
     "check_mode",
+    "check_tag",
     "check_unit_quaternions",
     "decode",
+    "dt_code",
     "encode",
+    "handshake_key",
+    "hkdf",
     "joint_count",
     "junk_flood",
     "plant_workspace",
@@ -99,9 +126,11 @@ __all__ = [
     "quaternion_multiply",
     "read_key",
     "run_skill",
+    "seal",
     "split_command",
     "split_state",
     "state_size",
     "state_values",
     "takes_poses",
+    "unseal",
 ]

@@ -88,8 +88,10 @@ class FaultyLink:
             raise InvalidInputError("faults must be a LinkFaults")
         self._front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._front.bind(("127.0.0.1", 0))
+        # not connected: a session's answers come from a port of its own
         self._back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._back.connect(("127.0.0.1", self.server_port))
+        self._back.bind(("127.0.0.1", 0))
+        self._session: Any = None
         for sock in (self._front, self._back):
             sock.setblocking(False)
         self._client: Any = None
@@ -131,7 +133,10 @@ class FaultyLink:
                     self._client = addr
                     self._schedule(data, "to_server")
                 else:
-                    data = sock.recv(65536)
+                    data, addr = sock.recvfrom(65536)
+                    if addr[0] != "127.0.0.1":
+                        continue
+                    self._session = addr  # where the server answers from
                     self._schedule(data, "to_client")
             except (BlockingIOError, OSError):
                 return
@@ -156,12 +161,19 @@ class FaultyLink:
             heapq.heappush(self._queue, (now + delay + 0.0005 * copy, next(self._order), data,
                                          direction))
 
+    def _server_address(self, data: bytes) -> tuple[str, int]:
+        """A reset (it opens a session) goes to the server's port, anything else to the port
+        the server last answered from."""
+        if len(data) > 3 and data[3] == 1 or self._session is None:
+            return ("127.0.0.1", self.server_port)
+        return self._session
+
     def _release(self, now: float) -> None:
         while self._queue and self._queue[0][0] <= now:
             _, _, data, direction = heapq.heappop(self._queue)
             with contextlib.suppress(OSError):
                 if direction == "to_server":
-                    self._back.send(data)
+                    self._back.sendto(data, self._server_address(data))
                 elif self._client is not None:
                     self._front.sendto(data, self._client)
             self.counts["forwarded"] += 1

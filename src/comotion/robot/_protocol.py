@@ -7,7 +7,8 @@ Every packet is one datagram, little endian::
     2      1    version (1 or 2, see below)
     3      1    type    (1 RESET, 2 COMMAND, 3 STATE, 4 ERROR)
     4      4    seq     sender's sequence number (uint32, increasing by one per new packet)
-    8      4    ack     for STATE/ERROR: seq of the last command or reset the server accepted
+    8      4    ack     for STATE/ERROR: seq of the last command or reset the server accepted;
+                        RESET: the client's control period in microseconds (0: not stated)
     12     8    timestamp  sender's monotonic clock, s (float64)
     20     2    flags   STATE: safety and status bits (:class:`Flag`); RESET: the client's
                         pacing mode (:data:`MODE_CODES`); ERROR: why (:class:`ErrorCode`)
@@ -16,7 +17,8 @@ Every packet is one datagram, little endian::
     24     4    payload length in bytes (uint32)
     28     n    payload: float64 values (RESET, COMMAND, STATE) or UTF-8 text (ERROR)
     28+n   4    CRC32 of bytes 0 .. 28+n (zlib.crc32)
-    32+n   32   only with a shared key: HMAC-SHA256 of bytes 0 .. 32+n under that key
+    32+n   ...  only with a shared key: the session trailer and its HMAC-SHA256 tag (see
+                :mod:`._handshake`: a handshake binds every session to fresh nonces of both sides)
 
 Payloads of version 1 (positions only): RESET and COMMAND carry task-space positions
 (n_agents * n_dims values, m); the tool orientation is the scene's. STATE carries ``t`` then, per
@@ -32,8 +34,8 @@ posture the arm's null space is pulled to). STATE carries ``t`` then the fields 
 and velocities) and :data:`OBJECT_FIELDS`. The header has no joint count: a version-2 COMMAND or
 STATE states it by its length (see :func:`joint_count`).
 
-The RESET is the handshake: it names the client's pacing mode, and the server refuses a client
-whose mode differs from its own; its version byte is the protocol the session speaks. A server
+The RESET states the client's pacing mode and control period, and the server refuses a client
+whose mode or period differs from its own; its version byte is the protocol the session speaks. A server
 that does not speak that version answers with ONE error line (:attr:`ErrorCode.VERSION_MISMATCH`,
 sent as a version-1 ERROR, whose layout every version shares) naming the versions it speaks; a
 version-1 client is served as before version 2 existed. The header stays the same in every
@@ -44,9 +46,8 @@ from __future__ import annotations
 
 import enum
 import functools
-import hashlib
-import hmac
 import os
+import stat
 import struct
 import zlib
 from dataclasses import dataclass
@@ -76,11 +77,14 @@ __all__ = [
     "Flag",
     "MalformedPacketError",
     "Mode",
+    "NonFiniteValuesError",
     "Packet",
     "PacketType",
     "UnsupportedVersionError",
+    "check_key",
     "check_mode",
     "decode",
+    "dt_code",
     "encode",
     "joint_count",
     "read_key",
@@ -99,6 +103,7 @@ TAG_BYTES = 32  # HMAC-SHA256
 MAX_PACKET_BYTES = 4096
 _MAX_COUNT = 255
 _MIN_KEY_BYTES = 16
+_MIN_KEY_DISTINCT = 8  # distinct byte values: 16 spaces or a run of zeros is no key
 
 Mode = Literal["realtime", "lockstep"]
 MODES: tuple[str, ...] = ("realtime", "lockstep")
@@ -113,6 +118,7 @@ class PacketType(enum.IntEnum):
     COMMAND = 2
     STATE = 3
     ERROR = 4
+    CHALLENGE = 5  # with a shared key: the server's answer to a HELLO (see ._handshake)
 
 
 class Flag(enum.IntFlag):
@@ -127,6 +133,7 @@ class Flag(enum.IntFlag):
     WORKSPACE_LIMITED = 32  # the command was slowed to stop at the workspace boundary
     ANGULAR_VELOCITY_CLAMPED = 64  # the commanded rotation was slowed to the angular limit
     ANGULAR_ACCELERATION_CLAMPED = 128  # the commanded rotation was smoothed to its limit
+    RESET_INCOMPLETE = 256  # the arms settled away from the reset's pose (beyond its tolerance)
 
 
 class ErrorCode(enum.IntEnum):
@@ -138,6 +145,8 @@ class ErrorCode(enum.IntEnum):
     MODE_MISMATCH = 4  # the client's pacing mode is not the server's
     INTERNAL = 5  # the server failed while handling the packet
     VERSION_MISMATCH = 6  # the server does not speak the reset's protocol version
+    DT_MISMATCH = 7  # the client's control period is not the server's
+    AUTH_FAILED = 8  # unauthenticated notice: the datagram failed authentication (no secret)
 
 
 class MalformedPacketError(InvalidInputError):
@@ -146,6 +155,20 @@ class MalformedPacketError(InvalidInputError):
 
 class AuthenticationError(MalformedPacketError):
     """A datagram whose HMAC-SHA256 tag does not match the shared key (or that has none)."""
+
+
+class NonFiniteValuesError(MalformedPacketError):
+    """An intact RESET or COMMAND whose payload holds NaN or infinite values.
+
+    Attributes
+    ----------
+    packet : Packet
+        The packet as sent (its values included), so that a server can refuse it by name.
+    """
+
+    def __init__(self, message: str, packet: Packet) -> None:
+        super().__init__(message)
+        self.packet = packet
 
 
 class UnsupportedVersionError(MalformedPacketError):
@@ -170,21 +193,72 @@ def check_mode(mode: object, name: str = "mode") -> str:
     return str(mode)
 
 
+def dt_code(dt: float) -> int:
+    """A control period as a RESET states it (its ack field): microseconds, rounded."""
+    return int(round(dt * 1e6))
+
+
+def check_key(key: object, name: str = "key") -> bytes:
+    """Validate a shared key: bytes, at least 16 of them, at least 8 distinct byte values.
+
+    The rule refuses what carries no entropy (a run of one byte, a few repeated characters, an
+    empty or short file) without judging real keys: 32 random bytes hold about 30 distinct
+    values (``head -c 32 /dev/urandom``, ``secrets.token_bytes(32)``).
+    """
+    if not isinstance(key, bytes):
+        raise InvalidInputError(f"{name} must be bytes (see read_key), got {type(key).__name__}")
+    if len(key) < _MIN_KEY_BYTES:
+        raise InvalidInputError(f"{name} holds {len(key)} bytes, a shared key needs at least "
+                                f"{_MIN_KEY_BYTES}")
+    distinct = len(set(key))
+    if distinct < _MIN_KEY_DISTINCT:
+        raise InvalidInputError(
+            f"{name} holds only {distinct} distinct byte value(s), a shared key needs at least "
+            f"{_MIN_KEY_DISTINCT} (make one with: head -c 32 /dev/urandom)")
+    return key
+
+
 def read_key(path: str | os.PathLike[str]) -> bytes:
     """The shared key in the file at ``path`` (its bytes, trailing newline stripped).
 
-    Raises :class:`FileFormatError` if the file cannot be read or holds fewer than 16 bytes.
+    Like ssh with a private key, refuses a file that is not a regular file (a FIFO, a device
+    such as /dev/zero: checked before anything is read, so nothing blocks), that its group or
+    others may read or write (mode & 0o077: ``chmod 600``), or whose key fails
+    :func:`check_key`. Raises :class:`FileFormatError` naming the file and why.
     """
+    name = os.fspath(path)
     try:
-        with open(path, "rb") as handle:
-            key = handle.read(4096).rstrip(b"\r\n")
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
     except OSError as error:
-        raise FileFormatError(f"cannot read the key file {os.fspath(path)}: "
-                              f"{error.strerror}") from None
-    if len(key) < _MIN_KEY_BYTES:
-        raise FileFormatError(f"the key file {os.fspath(path)} holds {len(key)} bytes, a shared "
-                              f"key needs at least {_MIN_KEY_BYTES}")
-    return key
+        raise FileFormatError(f"cannot read the key file {name}: {error.strerror}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise FileFormatError(f"the key file {name} is not a regular file "
+                                  f"({_file_kind(info.st_mode)})")
+        mode = stat.S_IMODE(info.st_mode)
+        if mode & 0o077:
+            raise FileFormatError(
+                f"the key file {name} has mode {mode:04o}, open to its group or others: "
+                f"chmod 600 {name}")
+        key = os.read(fd, 4096).rstrip(b"\r\n")
+    except OSError as error:
+        raise FileFormatError(f"cannot read the key file {name}: {error.strerror}") from None
+    finally:
+        os.close(fd)
+    try:
+        return check_key(key, f"the key file {name}")
+    except InvalidInputError as error:
+        raise FileFormatError(str(error)) from None
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISDIR, "a directory"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a file"
 
 
 # Per-agent fields of a STATE payload after the leading time value: (name, values per agent),
@@ -400,13 +474,12 @@ def encode(
     ack: int = 0,
     flags: int = 0,
     text: str = "",
-    key: bytes | None = None,
     version: int = 1,
 ) -> bytes:
-    """One datagram of protocol ``version``; raises :class:`InvalidInputError` for values that
+    """One packet of protocol ``version``; raises :class:`InvalidInputError` for values that
     do not fit the format.
 
-    With a shared ``key`` the datagram ends in its HMAC-SHA256 tag.
+    With a shared key, the client and server add the trailer of :mod:`._handshake`.
     """
     kind = PacketType(kind)
     if version not in SUPPORTED_VERSIONS:
@@ -417,7 +490,7 @@ def encode(
                              ("flags", int(flags), 2**16 - 1)):
         if not 0 <= int(value) <= top:
             raise InvalidInputError(f"{name} must be in [0, {top}], got {value}")
-    if kind is PacketType.ERROR:
+    if kind in _TEXT_TYPES:
         payload = text.encode("utf-8")[:1024]
     else:
         array = np.ascontiguousarray(values if values is not None else [], dtype="<f8").ravel()
@@ -434,35 +507,24 @@ def encode(
     head = HEADER.pack(MAGIC, version, int(kind), int(seq), int(ack), float(timestamp),
                        int(flags), int(n_agents), int(n_dims), len(payload))
     body = head + payload
-    datagram = body + _CRC.pack(zlib.crc32(body))
-    return datagram if key is None else datagram + _tag(key, datagram)
-
-
-def _tag(key: bytes, datagram: bytes) -> bytes:
-    return hmac.new(key, datagram, hashlib.sha256).digest()
+    return body + _CRC.pack(zlib.crc32(body))
 
 
 def _listed(versions: tuple[int, ...]) -> str:
     return ", ".join(str(v) for v in versions)
 
 
-def decode(data: bytes, key: bytes | None = None,
-           versions: tuple[int, ...] = SUPPORTED_VERSIONS) -> Packet:
-    """Parse and check one datagram; raises :class:`MalformedPacketError` saying why it is bad.
+def decode(data: bytes, versions: tuple[int, ...] = SUPPORTED_VERSIONS) -> Packet:
+    """Parse and check one packet; raises :class:`MalformedPacketError` saying why it is bad.
 
-    With a shared ``key`` the datagram must end in its HMAC-SHA256 tag
-    (:class:`AuthenticationError` otherwise), checked before anything else is parsed. An intact
-    datagram of a version outside ``versions`` raises :class:`UnsupportedVersionError`.
+    With a shared key the caller checks the datagram's trailer and tag first (see
+    :mod:`._handshake`) and passes the packet before it. An intact packet of a version outside
+    ``versions`` raises :class:`UnsupportedVersionError`; a RESET or COMMAND holding NaN or
+    infinite values raises :class:`NonFiniteValuesError` (which carries the packet).
     """
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise MalformedPacketError(f"packet must be bytes, got {type(data).__name__}")
     data = bytes(data)
-    if key is not None:
-        if len(data) < TAG_BYTES or not hmac.compare_digest(
-                data[-TAG_BYTES:], _tag(key, data[:-TAG_BYTES])):
-            raise AuthenticationError(
-                "packet authentication tag (HMAC-SHA256) does not match the shared key")
-        data = data[:-TAG_BYTES]
     if len(data) < HEADER.size + _CRC.size:
         raise MalformedPacketError(
             f"packet too short: {len(data)} bytes, a packet has at least "
@@ -492,17 +554,25 @@ def decode(data: bytes, key: bytes | None = None,
     if not np.isfinite(stamp):
         raise MalformedPacketError("packet timestamp is not finite")
     payload = data[HEADER.size:HEADER.size + size]
-    if kind is PacketType.ERROR:
+    if kind in _TEXT_TYPES:
         return Packet(kind, seq, ack, stamp, Flag(flags), n_agents, n_dims, np.empty(0),
                       payload.decode("utf-8", errors="replace"), version)
     if n_agents < 1 or n_dims < 1:
         raise MalformedPacketError(f"{kind.name} packet with {n_agents} agents x {n_dims} dims")
     n_joints = _decoded_joints(kind, n_agents, n_dims, version, size)
     values = np.frombuffer(payload, dtype="<f8").astype(np.float64)
-    if not np.all(np.isfinite(values)):
-        raise MalformedPacketError(f"{kind.name} payload holds NaN or infinite values")
-    return Packet(kind, seq, ack, stamp, Flag(flags), n_agents, n_dims, values, "", version,
-                  n_joints)
+    packet = Packet(kind, seq, ack, stamp, Flag(flags), n_agents, n_dims, values, "", version,
+                    n_joints)
+    finite = np.isfinite(values)
+    if not np.all(finite):
+        bad = int(np.argmin(finite))
+        raise NonFiniteValuesError(
+            f"{kind.name} payload holds NaN or infinite values (value {bad} of {values.size} "
+            f"is {values[bad]})", packet)
+    return packet
+
+
+_TEXT_TYPES = (PacketType.ERROR, PacketType.CHALLENGE)
 
 
 def _decoded_joints(kind: PacketType, n_agents: int, n_dims: int, version: int,

@@ -20,12 +20,24 @@ differs is refused:
 Sessions: the client whose RESET opened the session owns it. Packets of other clients are
 refused with one ERROR line (:attr:`ErrorCode.NOT_OWNER`) and counted; each peer that is not the
 owner gets a small budget of datagrams per second, beyond which its datagrams are dropped
-unparsed, and the owner's datagrams arrive on a socket of their own (connected to the owner, on
-the same port), so junk from other peers can neither starve nor end the owner's session. A
-session ends when the server stops, fails, or its owner has been silent for
-``session_timeout_s`` (then another client may open one); the owner is told
-(:attr:`ErrorCode.SESSION_ENDED`). Beyond loopback the server requires a shared key: every
-datagram then carries an HMAC-SHA256 tag, and one with a bad tag is dropped and counted.
+unparsed, and the owner's datagrams arrive on a socket of their own (a port of its own, bound
+for the session and connected to the owner; the answer to the reset comes from it), so junk
+from other peers can neither starve nor end the owner's session. No socket of the server sets
+SO_REUSEPORT: no other process can bind its ports. A session ends when the server stops, fails,
+or its owner has been silent for ``session_timeout_s`` (then another client may open one); the
+owner is told (:attr:`ErrorCode.SESSION_ENDED`).
+
+Beyond loopback the server requires a shared key. Every session then opens with the handshake
+of :mod:`._handshake` (a cookie exchange after DTLS, RFC 6347 section 4.2.1): the client's
+HELLO changes nothing, the server answers with a fresh nonce and a stateless cookie, and only
+the client's OPEN, which echoes that cookie under the session key both nonces give, resets the
+arms and opens the session. Every later datagram, both ways, carries the session id and an
+HMAC-SHA256 tag under that session's key of its direction; a datagram that fails is dropped and
+counted (``bad_tag``), and a HELLO or plain packet that fails is answered, at most
+:data:`_NOTICES_PER_S` times a second, by an unauthenticated ERROR
+(:attr:`ErrorCode.AUTH_FAILED`) that carries no secret, so that a client with another key can
+say why it got no answer. Without a key (loopback only) packets carry no trailer: for a trusted
+host only.
 
 Every stop the server makes on its own (watchdog, lost stream, refused command, shutdown) brakes
 within ``limits.max_acceleration``; only a force stop uses ``limits.emergency_deceleration``.
@@ -70,7 +82,20 @@ import numpy as np
 from .._errors import ComotionError, InvalidInputError
 from ..sim import Measurement, Plant
 from ..validation import check_int, check_positive
+from ._handshake import (
+    CookieJar,
+    ReplayWindow,
+    SessionKeys,
+    Stage,
+    Trailer,
+    check_tag,
+    handshake_key,
+    seal,
+    unseal,
+)
 from ._protocol import (
+    HEADER,
+    MAGIC,
     MAX_PACKET_BYTES,
     MODE_CODES,
     SUPPORTED_VERSIONS,
@@ -80,11 +105,14 @@ from ._protocol import (
     Flag,
     MalformedPacketError,
     Mode,
+    NonFiniteValuesError,
     Packet,
     PacketType,
     UnsupportedVersionError,
+    check_key,
     check_mode,
     decode,
+    dt_code,
     encode,
     split_command,
     state_values,
@@ -103,13 +131,18 @@ __all__ = ["RobotServer"]
 
 log = logging.getLogger("comotion.robot")
 
-_RECV_BYTES = MAX_PACKET_BYTES + TAG_BYTES + 1
+_RECV_BYTES = MAX_PACKET_BYTES + 4 * TAG_BYTES + 1
 _DRAIN_BATCH = 64
 _MAX_PEERS = 1024  # budget table size; beyond it the table starts afresh
 # While the owner has a socket of its own, at most this many datagrams of the shared socket are
 # read per window: junk costs the server at most ~13k reads/s, however fast it comes.
 _SHARED_READS_PER_WINDOW = 64
 _SHARED_WINDOW_S = 0.005
+# Unauthenticated "authentication failed" notices: at most this many per second in all, each no
+# longer than the datagram it answers (no amplification, no use as a flood source).
+_NOTICES_PER_S = 10.0
+_AUTH_FAILED_TEXT = ("authentication failed: this server drops datagrams that are not "
+                     "authenticated under its shared key")
 
 
 class RobotServer:
@@ -128,7 +161,8 @@ class RobotServer:
     mode : {"realtime", "lockstep"}
         Wall-clock pacing with watchdog, or one period per command; see the module notes.
     key : bytes, optional
-        Shared key (see :func:`read_key`): every datagram must carry its HMAC-SHA256 tag.
+        Shared key (see :func:`read_key`, :func:`check_key`): sessions open with the handshake
+        of the module notes, and every datagram carries its session's HMAC-SHA256 tag.
     session_timeout_s : float
         A session whose owner sent no valid packet for this long may be taken over by a new
         client, s.
@@ -141,6 +175,9 @@ class RobotServer:
         pass one to choose its channel names or to keep the periods in memory).
     versions : tuple of int
         Protocol versions the server speaks (default: all of :data:`SUPPORTED_VERSIONS`).
+    reset_tolerance_m : float
+        A reset whose arms settle farther than this from the asked position (any arm) is
+        answered with :attr:`Flag.RESET_INCOMPLETE` and a warning in the log, m.
 
     Raises
     ------
@@ -162,20 +199,21 @@ class RobotServer:
         peer_budget: float = 50.0,
         record: str | os.PathLike[str] | SessionRecorder | None = None,
         versions: tuple[int, ...] = SUPPORTED_VERSIONS,
+        reset_tolerance_m: float = 0.005,
     ) -> None:
         if not isinstance(plant, Plant):
             raise InvalidInputError("plant must implement comotion.sim.Plant")
         port = check_int("port", port, minimum=0, maximum=65535)
         self.mode = check_mode(mode)
-        if key is not None and (not isinstance(key, bytes) or not key):
-            raise InvalidInputError("key must be non-empty bytes (see read_key), got "
-                                    f"{type(key).__name__}")
+        if key is not None:
+            check_key(key)
         if key is None and not _is_loopback(host):
             raise InvalidInputError(
                 f"host {host} is not a loopback address: serving beyond loopback needs a shared "
                 "key (--key-file)")
         self.session_timeout_s = check_positive("session_timeout_s", session_timeout_s)
         self.peer_budget = check_positive("peer_budget", peer_budget)
+        self.reset_tolerance_m = check_positive("reset_tolerance_m", reset_tolerance_m)
         self.recorder = (record if isinstance(record, SessionRecorder) or record is None
                          else SessionRecorder(record, dt=plant.dt))
         if (not isinstance(versions, tuple) or not versions
@@ -185,12 +223,21 @@ class RobotServer:
         self.versions = tuple(sorted(set(versions)))
         self.plant = plant
         self.key = key
+        self._handshake_key = None if key is None else handshake_key(key)
+        self._cookies = CookieJar()
+        self._keys: SessionKeys | None = None  # the session's (with a key)
+        self._ended_keys: dict[bytes, tuple[SessionKeys, str, Any]] = {}
+        self._window = ReplayWindow()
+        self._notices = [_NOTICES_PER_S, 0.0]
+        self._last_out = b""
         self.limits = limits if limits is not None else SafetyLimits()
         self.filter = SafetyFilter(self.limits, plant.dt, plant_workspace(plant))
         self.stats: Counter[str] = Counter()
         self._host = host
         self._socket = _bind(host, port)
+        self._port = self._socket.getsockname()[1]
         self._session_socket: socket.socket | None = None
+        self._session_port = 0
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._lock = threading.Lock()
@@ -335,27 +382,150 @@ class RobotServer:
         if addr != self._peer and not self._within_budget(addr, received):
             self.stats["over_budget"] += 1
             return
+        if self.key is not None:
+            self._on_keyed(data, addr, received)
+            return
+        self._dispatch(data, addr, received, None)
+
+    def _dispatch(self, data: bytes, addr: Any, received: float,
+                  keys: SessionKeys | None) -> None:
+        """Decode an (authenticated) packet and hand it on; ``keys``: the session keys it
+        came under (with a shared key), which answer it."""
+        problem = None
         try:
-            packet = decode(data, self.key, self.versions)
+            packet = decode(data, self.versions)
         except UnsupportedVersionError as error:
-            self._on_unsupported_version(error, addr)
+            self._on_unsupported_version(error, addr, keys)
             return
-        except AuthenticationError as error:
-            self.stats["bad_tag"] += 1
-            log.debug("dropped unauthenticated packet from %s: %s", addr, error)
-            return
+        except NonFiniteValuesError as error:
+            self.stats["non_finite"] += 1
+            packet, problem = error.packet, str(error)
         except MalformedPacketError as error:
             self.stats["malformed"] += 1
             log.debug("dropped malformed packet from %s: %s", addr, error)
             return
         if packet.type is PacketType.RESET:
-            self._on_reset(packet, addr, received)
+            self._on_reset(packet, addr, received, keys, problem)
         elif packet.type is PacketType.COMMAND:
-            self._on_command(packet, addr, received)
+            self._on_command(packet, addr, received, problem)
         else:
             self.stats["unexpected_type"] += 1
 
-    def _on_unsupported_version(self, error: UnsupportedVersionError, addr: Any) -> None:
+    # -- authenticated sessions (a shared key) ----------------------------------------------
+    def _on_keyed(self, data: bytes, addr: Any, received: float) -> None:
+        try:
+            trailer = unseal(data)
+        except AuthenticationError as error:
+            self._unauthenticated(data, addr, received, error)
+            return
+        if trailer.stage is Stage.HELLO:
+            self._on_hello(data, trailer, addr, received)
+        elif trailer.stage is Stage.OPEN:
+            self._on_open(data, trailer, addr, received)
+        elif trailer.stage is Stage.SESSION:
+            self._on_session_datagram(data, trailer, addr, received)
+        else:  # a challenge sent to the server: a reflection of its own
+            self.stats["unexpected_type"] += 1
+
+    def _unauthenticated(self, data: bytes, addr: Any, now: float, error: Exception,
+                         notify: bool = True) -> None:
+        """Count and drop; answer a packet of this protocol with a rate-limited notice."""
+        self.stats["bad_tag"] += 1
+        log.debug("dropped unauthenticated packet from %s: %s", addr, error)
+        if not notify or len(data) < HEADER.size or data[:2] != MAGIC:
+            return
+        tokens = min(_NOTICES_PER_S, self._notices[0] + (now - self._notices[1]) * _NOTICES_PER_S)
+        self._notices[1] = now
+        if tokens < 1.0:
+            self._notices[0] = tokens
+            return
+        self._notices[0] = tokens - 1.0
+        seq = HEADER.unpack_from(data)[3]
+        notice = encode(PacketType.ERROR, 0, 0.0, 0, 0, ack=seq, flags=ErrorCode.AUTH_FAILED,
+                        text=_AUTH_FAILED_TEXT)
+        if len(notice) <= len(data):
+            self.stats["auth_failed_notices"] += 1
+            self._send_raw(notice, addr, via_session=False)
+
+    def _on_hello(self, data: bytes, trailer: Trailer, addr: Any, now: float) -> None:
+        """The first message of a handshake: answered with a challenge, nothing else changes."""
+        try:
+            check_tag(data, self._handshake_key)
+        except AuthenticationError as error:
+            self._unauthenticated(data, addr, now, error)
+            return
+        self.stats["challenges"] += 1
+        seq = HEADER.unpack_from(trailer.packet)[3]
+        server_nonce, issued, cookie = self._cookies.issue(addr, trailer.client_nonce, now)
+        packet = encode(PacketType.CHALLENGE, self._next_seq(), time.monotonic(),
+                        self.plant.n_agents, self.plant.n_dims, ack=seq)
+        self._send_raw(seal(packet, Stage.CHALLENGE, self._handshake_key, trailer.client_nonce,
+                            server_nonce, issued, cookie), addr)
+
+    def _on_open(self, data: bytes, trailer: Trailer, addr: Any, now: float) -> None:
+        """A RESET echoing a challenge: checked (cookie, tag, first use), then served."""
+        reason = self._cookies.check(addr, trailer, now)
+        if reason is not None:
+            self.stats[f"cookie_{reason}"] += 1
+            return
+        keys = SessionKeys.derive(self.key, trailer.client_nonce, trailer.server_nonce)
+        try:
+            check_tag(data, keys.client)
+        except AuthenticationError as error:
+            self._unauthenticated(data, addr, now, error, notify=False)
+            return
+        if HEADER.unpack_from(trailer.packet)[2] != PacketType.RESET:
+            self.stats["unexpected_type"] += 1
+            return
+        used = self._cookies.used.get(trailer.server_nonce)
+        if used is not None:  # a retransmission is answered again, a replay dropped
+            self.stats["duplicate" if used[1] == addr else "replayed"] += 1
+            if used[1] == addr:
+                self._send_raw(used[2], addr)
+            return
+        self._last_out = b""
+        self._dispatch(trailer.packet, addr, now, keys)
+        self._cookies.consume(trailer, addr, self._last_out, now)
+
+    def _on_session_datagram(self, data: bytes, trailer: Trailer, addr: Any,
+                             now: float) -> None:
+        live = self._keys is not None and trailer.session_id == self._keys.session_id
+        ended = self._ended_keys.get(trailer.session_id)
+        keys = self._keys if live else None if ended is None else ended[0]
+        if keys is None:
+            self.stats["unknown_session"] += 1
+            return
+        try:
+            check_tag(data, keys.client)
+        except AuthenticationError as error:
+            self._unauthenticated(data, addr, now, error, notify=False)
+            return
+        _, _, kind, seq = HEADER.unpack_from(trailer.packet)[:4]
+        if not live:
+            assert ended is not None
+            self.stats["not_owner"] += 1
+            if addr == ended[2]:  # tell the owner of an ended session, no one else
+                self._send_error(addr, ErrorCode.SESSION_ENDED, seq,
+                                 f"session ended: {ended[1]}; send a reset to start again", keys)
+            return
+        if addr != self._peer:  # the owner's datagram, sent again from elsewhere
+            self.stats["not_owner"] += 1
+            return
+        if kind == PacketType.RESET:  # a reset opens a session of its own: a handshake
+            self.stats["unexpected_type"] += 1
+            return
+        if seq != self._last_seq and self._window.seen(seq):
+            self.stats["replayed"] += 1
+            return
+        self._window.mark(seq)
+        self._dispatch(trailer.packet, addr, now, keys)
+
+    def _next_seq(self) -> int:
+        self._seq += 1
+        return self._seq
+
+    def _on_unsupported_version(self, error: UnsupportedVersionError, addr: Any,
+                                keys: SessionKeys | None) -> None:
         """An intact packet of a version not spoken here: one error line answers a reset."""
         self.stats["unsupported_version"] += 1
         if error.kind == PacketType.RESET:
@@ -363,7 +533,7 @@ class RobotServer:
             self.stats["refused"] += 1
             self._send_error(addr, ErrorCode.VERSION_MISMATCH, error.seq,
                              f"unsupported protocol version {error.version}: this server speaks "
-                             f"version {spoken}")
+                             f"version {spoken}", keys)
 
     def _within_budget(self, addr: Any, now: float) -> bool:
         """Token bucket per peer: ``peer_budget`` datagrams per second, bursts as large."""
@@ -380,10 +550,11 @@ class RobotServer:
         bucket[0] = tokens - 1.0
         return True
 
-    def _on_reset(self, packet: Packet, addr: Any, received: float) -> None:
+    def _on_reset(self, packet: Packet, addr: Any, received: float,
+                  keys: SessionKeys | None = None, problem: str | None = None) -> None:
         owner = addr == self._peer
         arrived = received
-        if owner and not self._plausible(packet, received):
+        if owner and keys is None and not self._plausible(packet, received):
             return
         if packet.flags != MODE_CODES[self.mode]:
             self.stats["mode_mismatch"] += 1
@@ -391,24 +562,34 @@ class RobotServer:
             theirs = modes.get(int(packet.flags), "an unstated")
             self._refuse(packet, addr, ErrorCode.MODE_MISMATCH,
                          f"mode mismatch: the server runs in {self.mode} mode, the client in "
-                         f"{theirs} mode; use the same mode on both sides")
+                         f"{theirs} mode; use the same mode on both sides", keys)
+            return
+        if packet.ack and packet.ack != dt_code(self.plant.dt):  # 0: a client that predates it
+            self.stats["dt_mismatch"] += 1
+            self._refuse(packet, addr, ErrorCode.DT_MISMATCH,
+                         f"control period mismatch: the server runs at dt = "
+                         f"{self.plant.dt * 1e3:g} ms, the client at dt = {packet.ack / 1e3:g} "
+                         "ms; use the same dt on both sides", keys)
             return
         if not owner and self._peer is not None:
             braking = self.realtime and self.filter.moving  # lockstep: nothing moves
             if received - self._last_heard <= self.session_timeout_s or braking:
-                self._refuse_foreign(packet, addr)
+                self._refuse_foreign(packet, addr, keys)
                 return
             self._end_session(f"the session expired after {self.session_timeout_s:g} s "
                               "without a packet")
         if (packet.n_agents, packet.n_dims) != (self.plant.n_agents, self.plant.n_dims):
             self._refuse(packet, addr, ErrorCode.REFUSED,
                          f"the plant has {self.plant.n_agents} agent(s) x {self.plant.n_dims} "
-                         f"dim(s), the reset has {packet.n_agents} x {packet.n_dims}")
+                         f"dim(s), the reset has {packet.n_agents} x {packet.n_dims}", keys)
             return
         if packet.version == 2 and not takes_poses(self.plant):
             self._refuse(packet, addr, ErrorCode.VERSION_MISMATCH,
                          "protocol version 2 needs a plant that takes tool poses; this server's "
-                         "plant takes positions only: use version 1")
+                         "plant takes positions only: use version 1", keys)
+            return
+        if problem is not None:
+            self._refuse(packet, addr, ErrorCode.REFUSED, f"reset refused: {problem}", keys)
             return
         position, orientation, _ = split_command(packet)
         try:
@@ -418,7 +599,7 @@ class RobotServer:
                 orientation = check_unit_quaternions("orientation", orientation)
                 measurement = self.plant.reset(position, orientations=orientation)
         except ComotionError as error:
-            self._refuse(packet, addr, ErrorCode.REFUSED, f"reset refused: {error}")
+            self._refuse(packet, addr, ErrorCode.REFUSED, f"reset refused: {error}", keys)
             return
         self._version = packet.version
         self._orientation = (None if orientation is None
@@ -427,6 +608,10 @@ class RobotServer:
         self.filter.reset(measurement.position, self._orientation)
         if not owner:
             self._open_session(addr)
+        if keys is not None:  # a new handshake: new keys, a new replay window
+            self._keys = keys
+            self._window = ReplayWindow()
+            self._window.mark(packet.seq)
         received = time.monotonic()  # the watchdog starts after the plant settled
         self._last_heard = received
         self._last_seq = packet.seq
@@ -438,9 +623,22 @@ class RobotServer:
         self.stats["resets"] += 1
         if self.recorder is not None:
             self.recorder.reset()
-        self._reply(measurement, Flag.NONE)
+        self._reply(measurement, self._reset_reached(position, measurement))
 
-    def _on_command(self, packet: Packet, addr: Any, received: float) -> None:
+    def _reset_reached(self, position: np.ndarray, measurement: Measurement) -> Flag:
+        """:attr:`Flag.RESET_INCOMPLETE` (counted and logged) when an arm settled farther than
+        ``reset_tolerance_m`` from the asked position."""
+        miss = float(np.max(np.linalg.norm(np.asarray(measurement.position) - position,
+                                           axis=-1)))
+        if miss <= self.reset_tolerance_m:
+            return Flag.NONE
+        self.stats["reset_incomplete"] += 1
+        log.warning("the reset settled %.1f mm from the asked pose (tolerance %.1f mm)",
+                    miss * 1e3, self.reset_tolerance_m * 1e3)
+        return Flag.RESET_INCOMPLETE
+
+    def _on_command(self, packet: Packet, addr: Any, received: float,
+                    problem: str | None = None) -> None:
         if addr != self._peer:
             self._refuse_foreign(packet, addr)
             return
@@ -453,6 +651,8 @@ class RobotServer:
         self._last_heard = received
         command, orientation, joints = split_command(packet)
         try:
+            if problem is not None:
+                raise InvalidInputError(problem)
             if packet.version != self._version:
                 raise InvalidInputError(f"a version-{packet.version} command in a version-"
                                         f"{self._version} session")
@@ -486,7 +686,7 @@ class RobotServer:
         if packet.seq == self._last_seq:
             self.stats["duplicate"] += 1
             if packet.type is PacketType.RESET or not self.realtime:
-                self._send(self._last_reply, self._peer)
+                self._send_raw(self._last_reply, self._peer)
             return False
         if packet.seq < self._last_seq:
             self.stats["out_of_order"] += 1
@@ -511,7 +711,9 @@ class RobotServer:
         self._peer = addr
         self._ended.pop(addr, None)
         self._session_id += 1
-        self._session_socket = _session_socket(self._socket, addr)
+        self._session_socket = _session_socket(self._host, addr)
+        if self._session_socket is not None:
+            self._session_port = self._session_socket.getsockname()[1]
 
     def _end_session(self, reason: str) -> None:
         """Tell the owner its session ended, and forget it."""
@@ -521,7 +723,11 @@ class RobotServer:
                          f"session ended: {reason}")
         if len(self._ended) >= _MAX_PEERS:
             self._ended.clear()
+            self._ended_keys.clear()
         self._ended[self._peer] = reason
+        if self._keys is not None:
+            self._ended_keys[self._keys.session_id] = (self._keys, reason, self._peer)
+            self._keys = None
         self._peer = None
         self._last_seq = -1
         self._min_delay = float("inf")
@@ -529,16 +735,18 @@ class RobotServer:
             self._session_socket.close()
             self._session_socket = None
 
-    def _refuse_foreign(self, packet: Packet, addr: Any) -> None:
+    def _refuse_foreign(self, packet: Packet, addr: Any,
+                        keys: SessionKeys | None = None) -> None:
         self.stats["not_owner"] += 1
-        if addr in self._ended:
+        if addr in self._ended and keys is None:
             self._refuse(packet, addr, ErrorCode.SESSION_ENDED,
                          f"session ended: {self._ended[addr]}; send a reset to start again")
         elif self._peer is None:
-            self._refuse(packet, addr, ErrorCode.NOT_OWNER, "no session: send a reset first")
+            self._refuse(packet, addr, ErrorCode.NOT_OWNER, "no session: send a reset first",
+                         keys)
         else:
             self._refuse(packet, addr, ErrorCode.NOT_OWNER,
-                         "refused: another client owns the session")
+                         "refused: another client owns the session", keys)
 
     # -- control periods -----------------------------------------------------------------------
     def _guarded_tick(self) -> None:
@@ -623,31 +831,48 @@ class RobotServer:
     # -- sending -------------------------------------------------------------------------------
     def _reply(self, measurement: Measurement, flags: Flag) -> None:
         self.last_measurement = measurement
-        self._seq += 1
-        self._last_reply = encode(
-            PacketType.STATE, self._seq, time.monotonic(), self.plant.n_agents,
+        packet = encode(
+            PacketType.STATE, self._next_seq(), time.monotonic(), self.plant.n_agents,
             self.plant.n_dims, state_values(measurement, version=self._version),
-            ack=max(self._last_seq, 0), flags=int(flags), key=self.key, version=self._version)
-        self._send(self._last_reply, self._peer)
+            ack=max(self._last_seq, 0), flags=int(flags), version=self._version)
+        self._last_reply = self._send(packet, self._peer, self._keys)
 
-    def _refuse(self, packet: Packet, addr: Any, code: ErrorCode, text: str) -> None:
+    def _refuse(self, packet: Packet, addr: Any, code: ErrorCode, text: str,
+                keys: SessionKeys | None = None) -> None:
         self.stats["refused"] += 1
-        reply = self._send_error(addr, code, packet.seq, text)
+        reply = self._send_error(addr, code, packet.seq, text, keys)
         if addr == self._peer and packet.type is PacketType.COMMAND:
             self._last_reply = reply
 
-    def _send_error(self, addr: Any, code: ErrorCode, ack: int, text: str) -> bytes:
-        self._seq += 1
-        reply = encode(PacketType.ERROR, self._seq, time.monotonic(), self.plant.n_agents,
-                       self.plant.n_dims, ack=ack, flags=int(code), text=text, key=self.key)
-        self._send(reply, addr)
-        return reply
+    def _send_error(self, addr: Any, code: ErrorCode, ack: int, text: str,
+                    keys: SessionKeys | None = None) -> bytes:
+        packet = encode(PacketType.ERROR, self._next_seq(), time.monotonic(),
+                        self.plant.n_agents, self.plant.n_dims, ack=ack, flags=int(code),
+                        text=text)
+        return self._send(packet, addr, keys or (self._keys if addr == self._peer else None))
 
-    def _send(self, data: bytes, addr: Any) -> None:
+    def _send(self, packet: bytes, addr: Any, keys: SessionKeys | None) -> bytes:
+        """Send ``packet`` (with a key: sealed under ``keys``, naming the port it leaves from;
+        nothing is sent unauthenticated then); returns the datagram."""
+        session = addr is not None and addr == self._peer and self._session_socket is not None
+        if self.key is None:
+            data = packet
+        elif keys is None:
+            return b""
+        else:
+            data = seal(packet, Stage.SESSION, keys.server, keys.session_id,
+                        self._session_port if session else self._port)
+        self._send_raw(data, addr, via_session=session)
+        return data
+
+    def _send_raw(self, data: bytes, addr: Any, *, via_session: bool | None = None) -> None:
         if addr is None or not data:
             return
+        if via_session is None:
+            via_session = addr == self._peer and self._session_socket is not None
+        self._last_out = data
         with contextlib.suppress(OSError):
-            if addr == self._peer and self._session_socket is not None:
+            if via_session and self._session_socket is not None:
                 self._session_socket.send(data)
             else:
                 self._socket.sendto(data, addr)
@@ -671,41 +896,30 @@ def _is_address(host: str) -> bool:
 
 
 def _bind(host: str, port: int) -> socket.socket:
-    """The server's socket, bound with SO_REUSEPORT so that each session can have a socket of
-    its own on the same port; a probe bound without it first makes a taken port an error."""
-    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    """The server's socket. No SO_REUSEPORT (nor SO_REUSEADDR): while it is open no other
+    socket, of this user or another, can bind the port and share its datagrams."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
-        probe.bind((host, port))
-        port = probe.getsockname()[1]
+        sock.bind((host, port))
     except OSError as error:
+        sock.close()
         if error.errno == errno.EADDRINUSE:
             raise InvalidInputError(f"port {port} on {host} is in use") from None
         raise InvalidInputError(f"cannot bind {host}:{port}: {error.strerror}") from None
     except (OverflowError, UnicodeError) as error:
-        raise InvalidInputError(f"cannot bind {host}:{port}: {error}") from None
-    finally:
-        probe.close()
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    try:
-        if hasattr(socket, "SO_REUSEPORT"):
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
-        sock.bind((host, port))
-    except OSError as error:
         sock.close()
-        raise InvalidInputError(f"cannot bind {host}:{port}: {error.strerror}") from None
+        raise InvalidInputError(f"cannot bind {host}:{port}: {error}") from None
     sock.setblocking(False)
     return sock
 
 
-def _session_socket(server: socket.socket, peer: Any) -> socket.socket | None:
-    """A socket on the server's port connected to ``peer``: the kernel queues the owner's
-    datagrams there, apart from everyone else's. None where the platform cannot."""
-    if not hasattr(socket, "SO_REUSEPORT"):
-        return None
+def _session_socket(host: str, peer: Any) -> socket.socket | None:
+    """A socket of the session's own, on a free port of ``host``, connected to ``peer``: the
+    kernel queues the owner's datagrams there, apart from everyone else's (the reset's answer
+    leaves from it, and so names the port). None if it cannot be made."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
-        sock.bind(server.getsockname())
+        sock.bind((host, 0))
         sock.connect(peer)
     except OSError as error:
         sock.close()
