@@ -13,6 +13,11 @@ poses out, poses, wrenches and joint states back; the tools pitch by up to 10 de
 version 1 (positions) to the same server, the two versions' sessions interleaved in blocks so
 that a change of the machine's load hits both alike. Target for version 2: p99 under 2 ms.
 
+Handshake rows: a keyed reset's round trip (the handshake's two round trips, HELLO/CHALLENGE
+and OPEN/STATE, to an in-process server of an ideal plant) beside a plain reset's one, and the
+MAC work per datagram of a session (seal, tag check, unseal) beside the previous scheme's (one
+HMAC-SHA256 under the long-term key), both measured here.
+
 Server rows: the same commands handed to an in-process server (``RobotServer.handle_datagram``,
 from the datagram to the state sent), version 2 beside version 1: its whole work per command,
 and the part beyond the plant's step (decoding, checks, safety filter, encoding, sending). One
@@ -22,6 +27,8 @@ round trips.
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import json
 import os
 import re
@@ -36,8 +43,20 @@ import numpy as np
 
 from _timing import row
 from bench_physics import _stick_commands, _stick_orientations
-from comotion.robot import MODE_CODES, PacketType, RobotServer, UdpPlant, encode
+from comotion.robot import (
+    MODE_CODES,
+    PacketType,
+    RobotServer,
+    SessionKeys,
+    Stage,
+    UdpPlant,
+    check_tag,
+    encode,
+    seal,
+    unseal,
+)
 from comotion.sim import Measurement
+from comotion.sim.ideal import IdealPlant
 from comotion.sim.mujoco import MujocoPlant
 
 RATES = (0, 10_000, 60_000, None)  # None: as fast as the flooding process can
@@ -219,6 +238,7 @@ def _load() -> float:
 def run(quick: bool) -> list[dict[str, Any]]:
     rows = protocol_rows(300 if quick else 2000)
     rows += server_rows(400 if quick else 2000)
+    rows += handshake_rows(90 if quick else 600)
     rows += _flood_rows(quick)
     return rows
 
@@ -252,3 +272,64 @@ def _flood_rows(quick: bool) -> list[dict[str, Any]]:
                           f"malformed={stats.get('malformed', 0)}, "
                           f"holds={stats.get('holds', 0)}")
     return rows
+
+
+def _reset_trips(key: bytes | None, n: int) -> list[float]:
+    """``n`` resets (each a new session) of an ideal plant (its reset costs nothing), s."""
+    plant = IdealPlant(1, 3)
+    samples = []
+    with RobotServer(plant, mode="lockstep", key=key) as server, \
+            UdpPlant(server.address[1], n_agents=1, n_dims=3, mode="lockstep",
+                     key=key) as client:
+        for _ in range(n):
+            start = time.perf_counter()
+            client.reset([[0.5, 0.0, 0.9]])
+            samples.append(time.perf_counter() - start)
+    return samples
+
+
+def _per_datagram(function: Any, n: int) -> float:
+    """Median over 5 batches of ``n`` calls of ``function``, s per call."""
+    batches = []
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(n):
+            function()
+        batches.append((time.perf_counter() - start) / n)
+    return statistics.median(batches)
+
+
+def handshake_rows(n: int) -> list[dict[str, Any]]:
+    """The keyed session's cost: a reset's round trip with the handshake (HELLO, CHALLENGE,
+    OPEN, STATE) beside a plain reset, and the MAC work per datagram beside the old scheme's
+    (one HMAC-SHA256 under the long-term key, measured here as that function)."""
+    key = bytes(range(32))
+    keyed, plain = [], []
+    for _ in range(3):  # interleaved, so that a change of load hits both
+        keyed += _reset_trips(key, n // 3)
+        plain += _reset_trips(None, n // 3)
+    keys = SessionKeys.derive(key, b"c" * 32, b"s" * 32)
+    packet = encode(PacketType.COMMAND, 7, 1.0, 2, 3, np.zeros(6))
+
+    def session() -> None:  # the client seals, the server unseals and checks the tag
+        data = seal(packet, Stage.SESSION, keys.client, keys.session_id, 0)
+        check_tag(data, keys.client)
+        unseal(data)
+
+    def old() -> None:  # the previous scheme: one tag under the long-term key, checked
+        data = packet + hmac.new(key, packet, hashlib.sha256).digest()
+        hmac.compare_digest(data[-32:], hmac.new(key, data[:-32], hashlib.sha256).digest())
+
+    calls = 2000 if n < 300 else 20000
+    return [
+        row("keyed reset round trip, handshake (HELLO, CHALLENGE, OPEN, state) (median)",
+            statistics.median(keyed), peer="plain reset, no key (one round trip)",
+            peer_seconds=statistics.median(plain),
+            notes=f"p99 keyed {np.percentile(keyed, 99) * 1e3:.2f} ms, plain "
+                  f"{np.percentile(plain, 99) * 1e3:.2f} ms; ideal plant in process, a thread "
+                  f"each side; {len(keyed)} resets each; load average {_load():.2f}"),
+        row("session MAC per datagram: seal, check tag, unseal (2x3 command)",
+            _per_datagram(session, calls), peer="old scheme: HMAC under the long-term key",
+            peer_seconds=_per_datagram(old, calls),
+            notes="HMAC-SHA256 over the packet and trailer, both sides' work for one datagram"),
+    ]

@@ -32,8 +32,9 @@ def serve(
         "--mode", help="realtime (wall-clock periods, watchdog) or lockstep (one period per "
         "command); clients must use the same.")] = "realtime",
     key_file: Annotated[str | None, typer.Option(
-        "--key-file", help="File holding the shared key: every datagram is HMAC-SHA256 "
-        "authenticated.")] = None,
+        "--key-file", help="File holding the shared key (a regular file, chmod 600, at least "
+        "16 bytes): each session opens with a nonce handshake and every datagram is "
+        "HMAC-SHA256 authenticated under its session's key.")] = None,
     duration: Annotated[
         float, typer.Option("--duration", help="Stop after this many seconds (0: run until ^C).")
     ] = 0.0,

@@ -417,14 +417,16 @@ class UdpPlant:
     def _session_packet(self, data: bytes, origin: Any,
                         keys: SessionKeys | None) -> Packet | None:
         """The packet of a datagram of this session (with a key: its tag verified, its session
-        id, its announced port and a fresh sequence number checked), or None (counted)."""
+        id and a fresh sequence number checked), or None (counted)."""
         if self.key is None:
             return self._decode(data)
         assert keys is not None
         trailer = self._unseal(data, origin, keys.server, Stage.SESSION)
         if trailer is None:
             return None
-        if trailer.session_id != keys.session_id or trailer.port != origin[1]:
+        # the port the trailer names is not checked against the origin: a relay (or NAT) in
+        # between changes it, and a datagram redirected by an attacker is still only a copy
+        if trailer.session_id != keys.session_id:
             self.stats["ignored"] += 1
             return None
         packet = self._decode(trailer.packet)

@@ -138,8 +138,8 @@ _MAX_PEERS = 1024  # budget table size; beyond it the table starts afresh
 # read per window: junk costs the server at most ~13k reads/s, however fast it comes.
 _SHARED_READS_PER_WINDOW = 64
 _SHARED_WINDOW_S = 0.005
-# Unauthenticated "authentication failed" notices: at most this many per second in all, each no
-# longer than the datagram it answers (no amplification, no use as a flood source).
+# Unauthenticated "authentication failed" notices: at most this many per second in all (about
+# 1 kB/s, whoever asks: no use as a reflector or flood source).
 _NOTICES_PER_S = 10.0
 _AUTH_FAILED_TEXT = ("authentication failed: this server drops datagrams that are not "
                      "authenticated under its shared key")
@@ -272,6 +272,14 @@ class RobotServer:
         """The bound (host, port)."""
         host, port = self._socket.getsockname()[:2]
         return host, port
+
+    @property
+    def session_address(self) -> tuple[str, int] | None:
+        """The (host, port) of the session's own socket (the owner's datagrams go there), or
+        None without a session."""
+        if self._session_socket is None:
+            return None
+        return self._host, self._session_port
 
     @property
     def peer(self) -> Any:
@@ -443,9 +451,8 @@ class RobotServer:
         seq = HEADER.unpack_from(data)[3]
         notice = encode(PacketType.ERROR, 0, 0.0, 0, 0, ack=seq, flags=ErrorCode.AUTH_FAILED,
                         text=_AUTH_FAILED_TEXT)
-        if len(notice) <= len(data):
-            self.stats["auth_failed_notices"] += 1
-            self._send_raw(notice, addr, via_session=False)
+        self.stats["auth_failed_notices"] += 1
+        self._send_raw(notice, addr, via_session=False)
 
     def _on_hello(self, data: bytes, trailer: Trailer, addr: Any, now: float) -> None:
         """The first message of a handshake: answered with a challenge, nothing else changes."""
@@ -733,7 +740,7 @@ class RobotServer:
         self._min_delay = float("inf")
         if self._session_socket is not None:
             self._session_socket.close()
-            self._session_socket = None
+            self._session_socket, self._session_port = None, 0
 
     def _refuse_foreign(self, packet: Packet, addr: Any,
                         keys: SessionKeys | None = None) -> None:
