@@ -92,7 +92,7 @@ def test_serve_refuses_an_open_key_file_in_one_line(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
     path = key_file(tmp_path, KEY, 0o644)
     assert main(["sim", "serve", "--scene", "table-contact", "--axes", "z", "--port", "0",
-                 "--key-file", str(path)]) == 2
+                 "--duration", "0.5", "--key-file", str(path)]) == 2
     assert capsys.readouterr().err == (f"comotion: error: the key file {path} has mode 0644, "
                                        f"open to its group or others: chmod 600 {path}\n")
 

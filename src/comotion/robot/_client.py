@@ -368,8 +368,10 @@ class UdpPlant:
         while True:
             now = time.monotonic()
             if now - started > timeout:
-                # a stalled client finds its answer waiting: look once more before giving up
-                packet = self._receive(0.0, accept)
+                # the process may have been stopped as a whole (the server thread with it):
+                # send once more and give the answer one interval before giving up
+                self._send(build(now), dest)
+                packet = self._receive(self._retransmit_interval, accept)
                 if packet is not None:
                     return packet
                 self._stopped = True
