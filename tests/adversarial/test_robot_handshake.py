@@ -74,6 +74,11 @@ def test_a_captured_session_replayed_after_expiry_does_not_move_the_arm() -> Non
         stats = dict(server.stats)
     assert stats["resets"] == before["resets"] == 2
     assert stats["accepted"] == before["accepted"]  # no replayed command was applied
+    # the replayed HELLO got a fresh challenge; the OPEN's cookie names another address and
+    # has expired; every command names a session that no longer exists
+    assert stats["challenges"] - before["challenges"] >= 1
+    assert stats.get("cookie_forged", 0) + stats.get("cookie_expired", 0) >= 1
+    assert stats["unknown_session"] - before.get("unknown_session", 0) >= 100
     np.testing.assert_allclose(server.last_measurement.position, moved.position, atol=1e-9)
     np.testing.assert_allclose(moved.position, MOVED, atol=2e-3)
 
@@ -157,3 +162,28 @@ def test_a_client_with_another_control_period_is_refused(key: bytes | None) -> N
         assert server.stats["resets"] == 0
     assert str(info.value) == ("robot server: control period mismatch: the server runs at dt "
                                "= 5 ms, the client at dt = 1 ms; use the same dt on both sides")
+
+
+def test_keyed_sessions_survive_loss_and_duplicates_and_keep_their_owner() -> None:
+    plant = MujocoPlant("table-contact", axes="z")
+    faults = LinkFaults(loss=0.2, duplicate=0.2)
+    with RobotServer(plant, mode="lockstep", key=KEY, session_timeout_s=0.3) as server:
+        with FaultyLink(server.address[1], faults, np.random.default_rng(3)) as link, \
+                UdpPlant(link.port, n_agents=1, n_dims=1, mode="lockstep", key=KEY) as owner, \
+                UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep",
+                         key=KEY) as other:
+            for z in (0.9, 0.85):  # every reset is a handshake of its own
+                owner.reset([[z]])
+                for _ in range(50):
+                    last = owner.step([[z]])
+            with pytest.raises(RobotConnectionError) as refused:
+                other.reset([[0.8]])
+            time.sleep(0.4)  # the owner falls silent: its session expires
+            other.reset([[0.8]])
+            with pytest.raises(RobotConnectionError) as ended:
+                owner.step([[0.85]])
+        assert server.stats["resets"] == 3 and link.counts["dropped"] > 0
+    assert last.position[0, 0] == pytest.approx(0.85, abs=2e-3)
+    assert str(refused.value) == "robot server: refused: another client owns the session"
+    assert str(ended.value) == ("robot server: session ended: the session expired after 0.3 s "
+                                "without a packet")

@@ -5,7 +5,7 @@ Every packet is one datagram, little endian::
     offset size field
     0      2    magic  b"CM"
     2      1    version (1 or 2, see below)
-    3      1    type    (1 RESET, 2 COMMAND, 3 STATE, 4 ERROR)
+    3      1    type    (1 RESET, 2 COMMAND, 3 STATE, 4 ERROR, 5 CHALLENGE)
     4      4    seq     sender's sequence number (uint32, increasing by one per new packet)
     8      4    ack     for STATE/ERROR: seq of the last command or reset the server accepted;
                         RESET: the client's control period in microseconds (0: not stated)
