@@ -74,11 +74,13 @@ def test_a_captured_session_replayed_after_expiry_does_not_move_the_arm() -> Non
         stats = dict(server.stats)
     assert stats["resets"] == before["resets"] == 2
     assert stats["accepted"] == before["accepted"]  # no replayed command was applied
-    # the replayed HELLO got a fresh challenge; the OPEN's cookie names another address and
-    # has expired; every command names a session that no longer exists
-    assert stats["challenges"] - before["challenges"] >= 1
-    assert stats.get("cookie_forged", 0) + stats.get("cookie_expired", 0) >= 1
-    assert stats["unknown_session"] - before.get("unknown_session", 0) >= 100
+    # the replayed HELLO got a fresh challenge; the OPEN's cookie names another address (or has
+    # expired); every command names an ended session (dropped unanswered: the sender is not its
+    # owner) or is beyond the stranger's budget
+    diff = {name: stats.get(name, 0) - before.get(name, 0) for name in stats}
+    assert diff["challenges"] >= 1
+    assert diff.get("cookie_forged", 0) + diff.get("cookie_expired", 0) >= 1
+    assert diff["not_owner"] + diff.get("unknown_session", 0) + diff["over_budget"] >= 100
     np.testing.assert_allclose(server.last_measurement.position, moved.position, atol=1e-9)
     np.testing.assert_allclose(moved.position, MOVED, atol=2e-3)
 
