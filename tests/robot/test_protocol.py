@@ -137,6 +137,19 @@ def test_hkdf_gives_the_rfc_5869_test_vector() -> None:
                          "34007208d5b887185865")
 
 
+@given(st.lists(st.integers(0, 300), max_size=60))
+def test_the_replay_window_flags_exactly_what_was_seen_or_fell_out(seqs: list[int]) -> None:
+    from comotion.robot import ReplayWindow
+
+    window, seen = ReplayWindow(size=64), set()
+    for seq in seqs:
+        highest = max(seen, default=-1)
+        assert window.seen(seq) == (seq in seen or seq <= highest - 64)
+        if not window.seen(seq):
+            window.mark(seq)
+            seen.add(seq)
+
+
 def test_a_session_tag_binds_the_session_and_the_direction() -> None:
     from comotion.robot import AuthenticationError, SessionKeys, Stage, check_tag, seal, unseal
 

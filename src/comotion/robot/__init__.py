@@ -16,6 +16,7 @@ from ._faults import FaultyLink, LinkFaults, junk_flood
 from ._handshake import (
     AUTH_VERSION,
     COOKIE_LIFETIME_S,
+    ReplayWindow,
     SessionKeys,
     Stage,
     Trailer,
@@ -94,6 +95,7 @@ __all__ = [
     "NonFiniteValuesError",
     "Packet",
     "PacketType",
+    "ReplayWindow",
     "ResetIncompleteError",
     "RobotConnectionError",
     "RobotServer",

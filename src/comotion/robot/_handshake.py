@@ -25,8 +25,9 @@ those two nonces give, opens a session (or resets the arms). Keys follow HKDF (R
 HMAC-SHA256: the handshake key from the long-term key; per session, with both nonces as salt, a
 session id and one MAC key for each direction, so that no datagram of one session or direction
 is valid in another (a replayed, reflected or cross-session datagram fails its tag). Within a
-session the header's sequence numbers are checked against a replay window (RFC 4303 section
-3.4.3) after the tag verifies.
+session the header's sequence numbers are checked after the tag verifies (RFC 4303 section
+3.4.3): the client against a :class:`ReplayWindow` of the server's, the server by taking only
+commands newer than the last (the last again is a retransmission, answered again).
 
 Only integrity and authenticity: UDP carries everything in the clear (no confidentiality).
 """

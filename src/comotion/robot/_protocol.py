@@ -228,7 +228,8 @@ def read_key(path: str | os.PathLike[str]) -> bytes:
     """
     name = os.fspath(path)
     try:
-        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+        flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
+        fd = os.open(name, flags)
     except OSError as error:
         raise FileFormatError(f"cannot read the key file {name}: {error.strerror}") from None
     try:

@@ -84,7 +84,6 @@ from ..sim import Measurement, Plant
 from ..validation import check_int, check_positive
 from ._handshake import (
     CookieJar,
-    ReplayWindow,
     SessionKeys,
     Stage,
     Trailer,
@@ -227,7 +226,6 @@ class RobotServer:
         self._cookies = CookieJar()
         self._keys: SessionKeys | None = None  # the session's (with a key)
         self._ended_keys: dict[bytes, tuple[SessionKeys, str, Any]] = {}
-        self._window = ReplayWindow()
         self._notices = [_NOTICES_PER_S, 0.0]
         self._last_out = b""
         self.limits = limits if limits is not None else SafetyLimits()
@@ -521,10 +519,9 @@ class RobotServer:
         if kind == PacketType.RESET:  # a reset opens a session of its own: a handshake
             self.stats["unexpected_type"] += 1
             return
-        if seq != self._last_seq and self._window.seen(seq):
-            self.stats["replayed"] += 1
-            return
-        self._window.mark(seq)
+        # the sequence checks of _plausible are this side's replay window (RFC 4303 section
+        # 3.4.3, keeping the newest only): a command older than the last is dropped, one equal
+        # to it is a retransmission and answered again, one much newer is refused as a jump
         self._dispatch(trailer.packet, addr, now, keys)
 
     def _next_seq(self) -> int:
@@ -615,10 +612,8 @@ class RobotServer:
         self.filter.reset(measurement.position, self._orientation)
         if not owner:
             self._open_session(addr)
-        if keys is not None:  # a new handshake: new keys, a new replay window
+        if keys is not None:  # a new handshake: the session's new keys
             self._keys = keys
-            self._window = ReplayWindow()
-            self._window.mark(packet.seq)
         received = time.monotonic()  # the watchdog starts after the plant settled
         self._last_heard = received
         self._last_seq = packet.seq
