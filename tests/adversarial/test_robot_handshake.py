@@ -149,8 +149,9 @@ def test_a_client_with_another_key_is_told_the_keys_differ() -> None:
             client.reset([[0.9]])
         assert server.stats["resets"] == 0 and server.stats["bad_tag"] >= 1
     assert str(info.value) == (
-        f"no valid answer to the handshake from the robot server at 127.0.0.1:{port} for 0.5 s: the server says this client's datagrams fail "
-        "authentication (an unauthenticated notice): the two sides' keys differ")
+        f"no valid answer to the handshake from the robot server at 127.0.0.1:{port} for 0.5 s: "
+        "the server says this client's datagrams fail authentication (an unauthenticated "
+        "notice): the two sides' keys differ")
 
 
 @pytest.mark.parametrize("key", [None, KEY], ids=["plain", "keyed"])

@@ -35,11 +35,11 @@ and velocities) and :data:`OBJECT_FIELDS`. The header has no joint count: a vers
 STATE states it by its length (see :func:`joint_count`).
 
 The RESET states the client's pacing mode and control period, and the server refuses a client
-whose mode or period differs from its own; its version byte is the protocol the session speaks. A server
-that does not speak that version answers with ONE error line (:attr:`ErrorCode.VERSION_MISMATCH`,
-sent as a version-1 ERROR, whose layout every version shares) naming the versions it speaks; a
-version-1 client is served as before version 2 existed. The header stays the same in every
-version.
+whose mode or period differs from its own; its version byte is the protocol the session
+speaks. A server that does not speak that version answers with ONE error line
+(:attr:`ErrorCode.VERSION_MISMATCH`, sent as a version-1 ERROR, whose layout every version
+shares) naming the versions it speaks; a version-1 client is served as before version 2
+existed. The header stays the same in every version.
 """
 
 from __future__ import annotations
