@@ -167,26 +167,38 @@ def test_a_client_with_another_control_period_is_refused(key: bytes | None) -> N
                                "= 5 ms, the client at dt = 1 ms; use the same dt on both sides")
 
 
-def test_keyed_sessions_survive_loss_and_duplicates_and_keep_their_owner() -> None:
+def test_keyed_sessions_survive_loss_and_duplicates() -> None:
     plant = MujocoPlant("table-contact", axes="z")
     faults = LinkFaults(loss=0.2, duplicate=0.2)
-    with RobotServer(plant, mode="lockstep", key=KEY, session_timeout_s=0.3) as server:
+    with RobotServer(plant, mode="lockstep", key=KEY) as server:
         with FaultyLink(server.address[1], faults, np.random.default_rng(3)) as link, \
-                UdpPlant(link.port, n_agents=1, n_dims=1, mode="lockstep", key=KEY) as owner, \
-                UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep",
-                         key=KEY) as other:
+                UdpPlant(link.port, n_agents=1, n_dims=1, mode="lockstep", key=KEY) as owner:
             for z in (0.9, 0.85):  # every reset is a handshake of its own
                 owner.reset([[z]])
                 for _ in range(50):
                     last = owner.step([[z]])
-            with pytest.raises(RobotConnectionError) as refused:
-                other.reset([[0.8]])
-            time.sleep(0.4)  # the owner falls silent: its session expires
-            other.reset([[0.8]])
-            with pytest.raises(RobotConnectionError) as ended:
-                owner.step([[0.85]])
-        assert server.stats["resets"] == 3 and link.counts["dropped"] > 0
+        assert server.stats["resets"] == 2 and server.stats["accepted"] == 100
+        assert link.counts["dropped"] > 0 and link.counts["duplicated"] > 0
     assert last.position[0, 0] == pytest.approx(0.85, abs=2e-3)
+
+
+def test_a_keyed_session_keeps_its_owner_until_it_expires() -> None:
+    plant = MujocoPlant("table-contact", axes="z")
+    with RobotServer(plant, mode="lockstep", key=KEY, session_timeout_s=0.3) as server, \
+            UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep",
+                     key=KEY) as owner, \
+            UdpPlant(server.address[1], n_agents=1, n_dims=1, mode="lockstep",
+                     key=KEY) as other:
+        owner.reset([[0.9]])
+        owner.step([[0.9]])
+        with pytest.raises(RobotConnectionError) as refused:
+            other.reset([[0.8]])
+        time.sleep(0.4)  # the owner falls silent: its session expires
+        other.reset([[0.8]])
+        with pytest.raises(RobotConnectionError) as ended:
+            owner.step([[0.9]])
+        assert other.step([[0.8]]).position[0, 0] == pytest.approx(0.8, abs=2e-3)
+        assert server.stats["resets"] == 2
     assert str(refused.value) == "robot server: refused: another client owns the session"
     assert str(ended.value) == ("robot server: session ended: the session expired after 0.3 s "
                                 "without a packet")
