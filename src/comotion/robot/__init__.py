@@ -11,8 +11,21 @@ itself a plant, so skills and learners run unchanged against it, the ideal plant
 :func:`run_skill` runs a saved skill in a scene through the loop (``comotion skill run``).
 """
 
-from ._client import RobotConnectionError, UdpPlant
+from ._client import ResetIncompleteError, RobotConnectionError, UdpPlant
 from ._faults import FaultyLink, LinkFaults, junk_flood
+from ._handshake import (
+    AUTH_VERSION,
+    COOKIE_LIFETIME_S,
+    ReplayWindow,
+    SessionKeys,
+    Stage,
+    Trailer,
+    check_tag,
+    handshake_key,
+    hkdf,
+    seal,
+    unseal,
+)
 from ._pose_plant import PosePlant
 from ._protocol import (
     MODE_CODES,
@@ -28,11 +41,14 @@ from ._protocol import (
     Flag,
     MalformedPacketError,
     Mode,
+    NonFiniteValuesError,
     Packet,
     PacketType,
     UnsupportedVersionError,
+    check_key,
     check_mode,
     decode,
+    dt_code,
     encode,
     joint_count,
     read_key,
@@ -59,6 +75,8 @@ from ._server import RobotServer
 from ._skill_run import MAX_TRACKING_ERROR, EpochSummary, SkillRun, moved_skill, run_skill
 
 __all__ = [
+    "AUTH_VERSION",
+    "COOKIE_LIFETIME_S",
     "MAX_TRACKING_ERROR",
     "MODES",
     "MODE_CODES",
@@ -76,23 +94,34 @@ __all__ = [
     "LinkFaults",
     "MalformedPacketError",
     "Mode",
+    "NonFiniteValuesError",
     "Packet",
     "PacketType",
     "PosePlant",
+    "ReplayWindow",
+    "ResetIncompleteError",
     "RobotConnectionError",
     "RobotServer",
     "SafePlant",
     "SafetyFilter",
     "SafetyLimits",
+    "SessionKeys",
     "SessionRecorder",
     "SkillRun",
+    "Stage",
+    "Trailer",
     "UdpPlant",
     "UnsupportedVersionError",
     "check_command",
+    "check_key",
     "check_mode",
+    "check_tag",
     "check_unit_quaternions",
     "decode",
+    "dt_code",
     "encode",
+    "handshake_key",
+    "hkdf",
     "joint_count",
     "junk_flood",
     "moved_skill",
@@ -103,9 +132,11 @@ __all__ = [
     "quaternion_multiply",
     "read_key",
     "run_skill",
+    "seal",
     "split_command",
     "split_state",
     "state_size",
     "state_values",
     "takes_poses",
+    "unseal",
 ]
