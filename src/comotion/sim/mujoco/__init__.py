@@ -9,7 +9,8 @@ comotion from published LWR4 kinematics and masses). :class:`MujocoPlant` runs a
 """
 
 from ._compose import ASSETS, build_model, describe_scene
-from ._control import ImpedanceGains, cartesian_impedance, solve_ik
+from ._control import ImpedanceGains, cartesian_impedance
+from ._ik import IKSolution, ik_solution, solve_ik
 from ._person import PersonImpedance
 from ._plant import MujocoPlant
 from ._scene import ArmConfig, Grasp, Scene, SceneObject
@@ -20,6 +21,7 @@ __all__ = [
     "SCENES",
     "ArmConfig",
     "Grasp",
+    "IKSolution",
     "ImpedanceGains",
     "MujocoPlant",
     "PersonImpedance",
@@ -28,6 +30,7 @@ __all__ = [
     "build_model",
     "cartesian_impedance",
     "describe_scene",
+    "ik_solution",
     "list_scenes",
     "load_scene",
     "solve_ik",

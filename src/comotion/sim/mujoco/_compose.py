@@ -174,8 +174,14 @@ def _arm_spec(arm: ArmConfig, package_paths: tuple[str, ...]
     layout = ArmLayout(prefix=p, joints=tuple(p + j for j in joints),
                        actuators=tuple(p + a for a in actuators), site=p + ee_site,
                        ft_site=p + ft_site, force_sensor=p + force, torque_sensor=p + torque,
-                       tool_body=p + tool_body)
+                       tool_body=p + tool_body, keyframes=_keyframes(model, joints))
     return spec, layout
+
+
+def _keyframes(model: mujoco.MjModel, joints: list[str]) -> tuple[tuple[float, ...], ...]:
+    """The chain's joint angles in each keyframe of the arm model, rad."""
+    adr = [int(model.joint(j).qposadr[0]) for j in joints]
+    return tuple(tuple(float(v) for v in model.key_qpos[k, adr]) for k in range(model.nkey))
 
 
 def _resolve_meshes(spec: mujoco.MjSpec, label: str, folder: Path,

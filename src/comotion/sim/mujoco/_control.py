@@ -11,8 +11,7 @@ differential IK + joint impedance because it is passive at the contact (the arm 
 spring-damper around the command), so contact and rigid two-arm coupling stay stable, and the
 contact force is set directly by the stiffness, as on the real arm.
 
-Inverse kinematics (for placing the arms on reset) is damped least squares; MuJoCo has no IK
-of its own and the one-off placement needs nothing more.
+Inverse kinematics (placing the arms on reset) is in ``_ik.py``.
 """
 
 from __future__ import annotations
@@ -24,11 +23,11 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._errors import ConvergenceError
 from ...validation import check_positive
 
 __all__ = ["ArmHandles", "ArmLayout", "ImpedanceGains", "arm_jacobian", "cartesian_impedance",
-           "control_all_arms", "null_space_projector", "orientation_error", "solve_ik"]
+           "control_all_arms", "null_space_projector", "orientation_error",
+           "stabilising_armature"]
 
 
 @dataclass(frozen=True)
@@ -101,6 +100,8 @@ class ArmHandles:
         Motor torque limits, N m.
     joint_low, joint_high : ndarray, shape (n,)
         Joint limits, rad (infinite for an unlimited joint).
+    keyframes : ndarray, shape (k, n)
+        The arm's joint angles in each keyframe of its model, rad (IK starts).
     """
 
     prefix: str
@@ -117,6 +118,7 @@ class ArmHandles:
     torque_limit: NDArray[np.float64]
     joint_low: NDArray[np.float64]
     joint_high: NDArray[np.float64]
+    keyframes: NDArray[np.float64]
 
     @classmethod
     def find(cls, model: mujoco.MjModel, layout: ArmLayout) -> ArmHandles:
@@ -143,6 +145,7 @@ class ArmHandles:
                                 for j in joints]),
             joint_high=np.array([j.range[1] if model.jnt_limited[j.id] else np.inf
                                  for j in joints]),
+            keyframes=np.array(layout.keyframes, dtype=np.float64).reshape(-1, len(joints)),
         )
 
 
@@ -162,6 +165,8 @@ class ArmLayout:
         Site of the wrist F/T sensor and its force and torque sensors.
     tool_body : str
         Body of the end effector (what grasps weld to objects).
+    keyframes : tuple of tuple of float
+        The arm's joint angles in each keyframe of its own model, rad.
     """
 
     prefix: str
@@ -172,6 +177,7 @@ class ArmLayout:
     force_sensor: str
     torque_sensor: str
     tool_body: str
+    keyframes: tuple[tuple[float, ...], ...] = ()
 
 
 def _tool_com(model: mujoco.MjModel, tool_body: int, ft_site: int) -> NDArray[np.float64]:
@@ -336,43 +342,25 @@ def cartesian_impedance(
         target_rotation, posture, projector, gains.vector, arm.torque_limit)
 
 
-def solve_ik(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    arm: ArmHandles,
-    target: NDArray[np.float64],
-    target_rotation: NDArray[np.float64],
-    seed: NDArray[np.float64],
-    *,
-    tolerance: float = 1e-5,
-    max_iterations: int = 300,
-    damping: float = 1e-2,
-) -> NDArray[np.float64]:
-    """Joint angles (n,), rad, within limits, that put the arm's tool at the target pose.
+_DAMPING_STEP_RATIO = 0.5  # largest (controller damping x physics step / joint inertia) allowed
 
-    Damped least squares from ``seed``. Writes the solution into ``data.qpos`` (the caller owns
-    ``data``). Raises :class:`ConvergenceError` when the pose is out of reach within the joint
-    limits.
+
+def stabilising_armature(model: mujoco.MjModel, arm: ArmHandles,
+                         gains: ImpedanceGains) -> NDArray[np.float64]:
+    """Rotor inertia (n,), kg m^2, that joints without one need for the controller's damping to
+    stay stable at the physics step; zero for joints whose model gives an armature.
+
+    The controller damps each joint explicitly, at most ``D_r + D_t l^2 + D_null`` N m s/rad
+    with ``l`` the joint's longest lever to the tool (the sum of the links beyond it, an upper
+    bound); a light wrist link with no rotor inertia (URDFs have none) then overshoots every
+    physics step and the arm shakes itself apart. With this armature the damping removes at
+    most half of a joint's velocity per step, as a real joint's reflected motor inertia allows.
     """
-    jacp = np.zeros((3, model.nv))
-    jacr = np.zeros((3, model.nv))
-    q = np.clip(np.asarray(seed, dtype=np.float64), arm.joint_low, arm.joint_high)
-    for _ in range(max_iterations):
-        data.qpos[arm.qpos] = q
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        error = np.concatenate((
-            target - data.site_xpos[arm.site],
-            orientation_error(target_rotation, data.site_xmat[arm.site].reshape(3, 3)),
-        ))
-        if np.linalg.norm(error) < tolerance:
-            return q
-        mujoco.mj_jacSite(model, data, jacp, jacr, arm.site)
-        jac = np.vstack((jacp[:, arm.dofs], jacr[:, arm.dofs]))
-        step = jac.T @ np.linalg.solve(jac @ jac.T + damping**2 * np.eye(6), error)
-        q = np.clip(q + step, arm.joint_low, arm.joint_high)
-    raise ConvergenceError(
-        f"target {np.round(target, 4).tolist()} of arm {arm.prefix.rstrip('/')!r} is out of "
-        f"reach within the joint limits (pose error {np.linalg.norm(error):.3g} after "
-        f"{max_iterations} iterations)"
-    )
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    points = np.vstack((data.xanchor[arm.joints], data.site_xpos[arm.site][None]))
+    links = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    levers = np.cumsum(links[::-1])[::-1]  # joint j to the tool along the chain, m
+    damping = gains.rot_damping + gains.damping * levers**2 + gains.null_damping
+    needed = damping * float(model.opt.timestep) / _DAMPING_STEP_RATIO
+    return np.where(model.dof_armature[arm.dofs] > 0.0, 0.0, needed)

@@ -14,7 +14,14 @@ from ..._errors import InvalidInputError
 from ...validation import check_array, check_int, check_positive
 from .._plant import Measurement
 from ._compose import compose
-from ._control import ArmHandles, ImpedanceGains, control_all_arms, orientation_error, solve_ik
+from ._control import (
+    ArmHandles,
+    ImpedanceGains,
+    control_all_arms,
+    orientation_error,
+    stabilising_armature,
+)
+from ._ik import solve_ik
 from ._person import PersonImpedance
 from ._scene import Scene
 from ._scene_file import load_scene
@@ -94,6 +101,8 @@ class MujocoPlant:
         self.model, layouts = compose(self.scene)
         self.data = mujoco.MjData(self.model)
         self.arms = [ArmHandles.find(self.model, layout) for layout in layouts]
+        for arm, arm_gains in zip(self.arms, self.gains, strict=True):
+            self.model.dof_armature[arm.dofs] += stabilising_armature(self.model, arm, arm_gains)
         if len({len(arm.joints) for arm in self.arms}) != 1:
             raise InvalidInputError(
                 f"the arms of scene {self.scene.name!r} must have the same number of joints, "
@@ -131,7 +140,7 @@ class MujocoPlant:
         self._arm_act = np.array([a.actuators for a in self.arms])
         self._torque_limit = np.array([a.torque_limit for a in self.arms])
         self._posture = np.zeros((self.n_agents, len(self.arms[0].joints)))
-        self._seeds = [np.zeros(len(arm.joints)) if cfg.ik_seed is None
+        self._seeds = [None if cfg.ik_seed is None
                        else _seed(cfg.name, cfg.ik_seed, len(arm.joints))
                        for cfg, arm in zip(self.scene.arms, self.arms, strict=True)]
         data = self.data  # MjData arrays are views of fixed buffers: bind them once
