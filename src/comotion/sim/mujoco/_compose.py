@@ -80,7 +80,7 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     arms = []
-    for arm, layout in zip(scene.arms, layouts, strict=True):
+    for arm, layout, rotation in zip(scene.arms, layouts, scene.rotations(), strict=True):
         site = model.site(layout.site).id
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, data.site_xmat[site])
@@ -97,6 +97,7 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
             "torque_limits": [float(model.actuator(a).ctrlrange[1]) for a in layout.actuators],
             "ft_sensor": layout.ft_site,
             "home": list(arm.home),
+            "tool_rotation": rotation.tolist(),
         })
     bodies = [*([scene.table] if scene.table else []), *scene.objects]
     return {

@@ -115,8 +115,8 @@ class MujocoPlant:
         self.n_dims = len(self.axes)
         self._columns = np.array([_AXES.index(a) for a in self.axes])
         self._home = np.array(self.scene.home, dtype=np.float64)
-        # one target orientation per arm (the scene's tool rotation until orientation commands)
-        self._rotations = np.repeat(self.scene.rotation()[None], self.n_agents, axis=0)
+        # one target orientation per arm (the arm's tool rotation until orientation commands)
+        self._rotations = self.scene.rotations()
         self._target_quaternions = np.empty((self.n_agents, 4))
         self._low = np.array(self.scene.workspace_low)
         self._high = np.array(self.scene.workspace_high)
@@ -171,10 +171,10 @@ class MujocoPlant:
         """Place the arms (by IK) with their tools at ``position`` (n_agents, n_dims), m, at rest.
 
         ``orientations`` (n_agents, 4), unit quaternions (qw, qx, qy, qz) in the world frame,
-        are the tool orientations to place and then hold (default: the scene's tool
-        orientation). Held objects are re-seated in the tools, the scene's person starts a new
-        epoch, and the physics settles for 0.25 s under the controller before time restarts
-        at 0.
+        are the tool orientations to place and then hold (default: each arm's
+        ``tool_rotation`` in the scene). Held objects are re-seated in the tools, the scene's
+        person starts a new epoch, and the physics settles for 0.25 s under the controller
+        before time restarts at 0.
         """
         rotations = self._target_rotations(orientations)
         targets = self._full_targets(self._check("position", position, rotations))
@@ -341,9 +341,9 @@ class MujocoPlant:
 
     # -- internals -----------------------------------------------------------------------------
     def _target_rotations(self, orientations: ArrayLike | None) -> NDArray[np.float64]:
-        """Rotation matrices (n_agents, 3, 3) of unit quaternions; the scene's if None."""
+        """Rotation matrices (n_agents, 3, 3) of unit quaternions; the arms' own if None."""
         if orientations is None:
-            return np.repeat(self.scene.rotation()[None], self.n_agents, axis=0)
+            return self.scene.rotations()
         quats = check_array("orientations", orientations, shape=(self.n_agents, 4))
         norms = np.linalg.norm(quats, axis=1)
         if np.any(np.abs(norms - 1.0) > _UNIT_TOLERANCE):

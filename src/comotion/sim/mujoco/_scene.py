@@ -38,6 +38,9 @@ class ArmConfig:
         Joint angles, rad, that inverse kinematics starts from (None: all zero).
     gains : ImpedanceGains
         Gains of the arm's Cartesian impedance controller.
+    tool_rotation : tuple or None
+        Rotation matrix (rows) of this arm's tool frame in the world, held by its controller
+        (None: the scene's ``tool_rotation``).
     """
 
     name: str
@@ -49,6 +52,7 @@ class ArmConfig:
     home: tuple[float, float, float]
     ik_seed: tuple[float, ...] | None = None
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
+    tool_rotation: tuple[tuple[float, float, float], ...] | None = None
 
     @property
     def prefix(self) -> str:
@@ -123,7 +127,8 @@ class Scene:
     arms : tuple of ArmConfig
         The arms, in the order of their agents.
     tool_rotation : tuple
-        Rotation matrix (rows) of the tool frame in the world, held by the controller.
+        Rotation matrix (rows) of the tool frame in the world that the controllers hold, for
+        every arm that does not give its own (:meth:`rotations`).
     workspace_low, workspace_high : tuple of float
         Corners of the box, m, that commanded tool positions must stay in.
     stage : str or None
@@ -176,8 +181,13 @@ class Scene:
         return tuple(grasp.weld for grasp in self.grasps)
 
     def rotation(self) -> NDArray[np.float64]:
-        """The held tool orientation as a 3x3 rotation matrix."""
+        """The scene-wide tool orientation as a 3x3 rotation matrix (the arms' default)."""
         return np.array(self.tool_rotation, dtype=np.float64)
+
+    def rotations(self) -> NDArray[np.float64]:
+        """The tool orientation each arm holds (n_arms, 3, 3): its own, else the scene's."""
+        return np.array([self.tool_rotation if arm.tool_rotation is None else arm.tool_rotation
+                         for arm in self.arms], dtype=np.float64)
 
     def make_person(self) -> PersonImpedance | None:
         """The scene's simulated person, or None."""

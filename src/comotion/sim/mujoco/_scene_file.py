@@ -10,7 +10,8 @@ scene files in ``scenes/``. The format, with units (every angle in radians, ever
                                            #   default is a floor under 2 kHz physics
     timestep = 0.0005                      # optional physics step, s
     package_paths = ["ros_ws/src"]         # optional folders for package:// URIs
-    tool_rotation = [[1, 0, 0], [0, -1, 0], [0, 0, -1]]  # tool orientation held (rows)
+    tool_rotation = [[1, 0, 0], [0, -1, 0], [0, 0, -1]]  # tool orientation held (rows), the
+                                       #   default of every arm
 
     [workspace]                            # box that commanded tool positions stay in, m
     low = [0.4, -0.3, 0.55]
@@ -26,7 +27,8 @@ scene files in ``scenes/``. The format, with units (every angle in radians, ever
     ft_sensor = "ft"                       # optional site of a wrist F/T sensor; default: a
                                            #   sensor at the origin of the end effector's link
     home = [0.5, 0.4, 1.0]                 # default tool position, m
-    ik_seed = [0, 0.5, 0, -1.5, 0, 1.8, 0] # optional joint angles IK starts from, rad
+    ik_seed = [0, 0.5, 0, -1.5, 0, 1.8, 0] # optional joint angles IK starts from first, rad
+    tool_rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]  # optional: this arm's own (rows)
     gains = { stiffness = 1500.0 }         # optional ImpedanceGains fields
 
     [table]                                # optional: a box on the floor
@@ -200,7 +202,7 @@ def _parse_arm(index: int, arm: Any, where: Path) -> ArmConfig:
     label = f"arms[{index}]"
     arm = _table(label, arm)
     _known_keys(label, arm, ("name", "model", "position", "quaternion", "rpy", "end_effector",
-                             "ft_sensor", "home", "ik_seed", "gains"))
+                             "ft_sensor", "home", "ik_seed", "gains", "tool_rotation"))
     name = _name(f"{label}.name", arm.get("name"))
     label = f"arm {name!r}"
     gains = _table(f"{label} gains", arm.get("gains", {}))
@@ -222,6 +224,8 @@ def _parse_arm(index: int, arm: Any, where: Path) -> ArmConfig:
         home=_vector(f"{label} home", arm.get("home"), 3),
         ik_seed=None if seed is None else _vector(f"{label} ik_seed", seed, None),
         gains=impedance,
+        tool_rotation=(None if "tool_rotation" not in arm
+                       else _rotation(f"{label} tool_rotation", arm["tool_rotation"])),
     )
 
 
