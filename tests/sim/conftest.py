@@ -31,8 +31,8 @@ description = "two {arm} arms holding a bar"
 tool_rotation = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
 package_paths = [{'' if package is None else f'"{package}"'}]
 [workspace]
-low = [{x - 0.1}, -0.45, {z - 0.1}]
-high = [{x + 0.1}, 0.45, {z + 0.15}]
+low = [{x - 0.1:.3f}, -0.45, {z - 0.1:.3f}]
+high = [{x + 0.1:.3f}, 0.45, {z + 0.15:.3f}]
 """
     for name, side in (("left", 1.0), ("right", -1.0)):
         text += f"""
@@ -48,7 +48,7 @@ home = [{x}, {side * y}, {z}]
 [[objects]]
 name = "bar"
 shape = "capsule"
-size = [0.015, {y + 0.02}]
+size = [0.015, {y + 0.02:.3f}]
 position = [{x}, 0.0, {z}]
 quaternion = [0.7071068, 0.7071068, 0.0, 0.0]
 mass = {BAR_MASS_KG}

@@ -55,6 +55,9 @@ def compose(scene: Scene) -> tuple[mujoco.MjModel, list[ArmLayout]]:
         spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name=grasp.weld,
                           objtype=mujoco.mjtObj.mjOBJ_BODY, name1=layout.tool_body,
                           name2=grasp.object, solref=_GRIP_SOLREF)
+        if spec.body(grasp.object) is not None:  # else refused below, after compiling
+            for body in layout.wrist_bodies:  # a held object never collides with its holder
+                spec.add_exclude(bodyname1=grasp.object, bodyname2=body)
     model = _compile(spec, f"scene {scene.name!r}")
     for grasp in scene.grasps:
         _require(model, mujoco.mjtObj.mjOBJ_SITE, grasp.site, f"grasp of arm {grasp.arm!r}",
@@ -175,8 +178,19 @@ def _arm_spec(arm: ArmConfig, package_paths: tuple[str, ...]
     layout = ArmLayout(prefix=p, joints=tuple(p + j for j in joints),
                        actuators=tuple(p + a for a in actuators), site=p + ee_site,
                        ft_site=p + ft_site, force_sensor=p + force, torque_sensor=p + torque,
-                       tool_body=p + tool_body, keyframes=_keyframes(model, joints))
+                       tool_body=p + tool_body, keyframes=_keyframes(model, joints),
+                       wrist_bodies=tuple(p + b for b in _wrist_bodies(model, joints)))
     return spec, layout
+
+
+def _wrist_bodies(model: mujoco.MjModel, joints: list[str]) -> list[str]:
+    """Names of the bodies in the subtree of the body of the third-last chain joint."""
+    root = int(model.jnt_bodyid[model.joint(joints[max(0, len(joints) - 3)]).id])
+    inside = {root}
+    for body in range(root + 1, model.nbody):  # bodies are numbered parents first
+        if int(model.body_parentid[body]) in inside:
+            inside.add(body)
+    return [model.body(b).name for b in sorted(inside)]
 
 
 def _keyframes(model: mujoco.MjModel, joints: list[str]) -> tuple[tuple[float, ...], ...]:

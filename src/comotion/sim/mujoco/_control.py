@@ -167,6 +167,9 @@ class ArmLayout:
         Body of the end effector (what grasps weld to objects).
     keyframes : tuple of tuple of float
         The arm's joint angles in each keyframe of its own model, rad.
+    wrist_bodies : tuple of str
+        The bodies moved by the arm's last three joints (wrist, flange, gripper): an object
+        the arm holds never collides with them.
     """
 
     prefix: str
@@ -178,6 +181,7 @@ class ArmLayout:
     torque_sensor: str
     tool_body: str
     keyframes: tuple[tuple[float, ...], ...] = ()
+    wrist_bodies: tuple[str, ...] = ()
 
 
 def _tool_com(model: mujoco.MjModel, tool_body: int, ft_site: int) -> NDArray[np.float64]:

@@ -443,8 +443,12 @@ class MujocoPlant:
             offsets = np.array([self.model.site_pos[self.model.site(g.site).id]
                                 for g in grasps])
             adr = self.model.jnt_qposadr[self.model.body_jntadr[obj]]
-            self.data.qpos[adr:adr + 3] = points.mean(axis=0) - offsets.mean(axis=0)
-            self.data.qpos[adr + 3:adr + 7] = (1.0, 0.0, 0.0, 0.0)
+            quat = self.model.qpos0[adr + 3:adr + 7]  # the object keeps its scene orientation
+            rotation = np.empty(9)
+            mujoco.mju_quat2Mat(rotation, quat)
+            centre = rotation.reshape(3, 3) @ offsets.mean(axis=0)
+            self.data.qpos[adr:adr + 3] = points.mean(axis=0) - centre
+            self.data.qpos[adr + 3:adr + 7] = quat
         mujoco.mj_forward(self.model, self.data)
         for weld in self.scene.grips:
             self._set_weld_relpose(self.model.equality(weld).id)
