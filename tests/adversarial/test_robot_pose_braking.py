@@ -106,7 +106,7 @@ def test_a_refused_pose_brakes_the_turn(plant: PoseRecordingPlant) -> None:
         client.reset([plant.plant.scene.home[0]], _yawed(plant.plant, 0.0))
         stream(client, plant.plant, 30)
         with pytest.raises(InvalidInputError, match=r"^robot server: command refused, the arms "
-                                                    r"hold: command for arm 0 is outside"):
+                                                    r"hold: command for arm '\w+' is outside"):
             client.step([np.add(plant.plant.scene.home[0], [5.0, 0.0, 0.0])])
         time.sleep(0.2)
     assert server.stats["unsafe_command"] == 1

@@ -157,7 +157,7 @@ def test_unsafe_commands_are_refused_and_the_arm_holds(table_plant: RecordingPla
         with pytest.raises(InvalidInputError) as info:
             client.step([[0.2]])
         assert str(info.value) == (
-            "robot server: command refused, the arms hold: command for arm 0 is outside the "
+            "robot server: command refused, the arms hold: command for arm 'arm' is outside the "
             "table-contact workspace [[0.4, -0.3, 0.55], [0.8, 0.3, 1.2]] m, got [0.6, 0.0, 0.2]")
         with pytest.raises(InvalidInputError, match="command must contain only finite values"):
             client.step([[np.nan]])  # refused by the client before anything is sent

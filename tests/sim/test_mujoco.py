@@ -139,7 +139,7 @@ def test_wrist_sensor_reads_an_applied_external_force(table: MujocoPlant) -> Non
     ("command", "message"),
     [
         ([[np.nan]], "command must contain only finite values, found 1 NaN or inf"),
-        ([[0.2]], "command for arm 0 is outside the table-contact workspace "
+        ([[0.2]], "command for arm 'arm' is outside the table-contact workspace "
                   "[[0.4, -0.3, 0.55], [0.8, 0.3, 1.2]] m, got [0.6, 0.0, 0.2]"),
         ([[0.7, 0.8]], "command must have shape (1, 1), got (1, 2)"),
     ],
@@ -160,7 +160,7 @@ def test_bad_commands_are_refused_and_the_arm_holds_still(
 def test_targets_out_of_reach_are_refused(stick: MujocoPlant) -> None:
     home = np.array(stick.scene.home)
     stick.reset(home)
-    with pytest.raises(InvalidInputError, match=r"command for arm 0 is out of the arm's reach"):
+    with pytest.raises(InvalidInputError, match=r"command for arm 'left' is out of the arm's reach"):
         stick.step(home + [[0.25, 0.0, 0.75], [0.0, 0.0, 0.0]])
 
 

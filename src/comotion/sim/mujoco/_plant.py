@@ -349,12 +349,16 @@ class MujocoPlant:
         if np.any(np.abs(norms - 1.0) > _UNIT_TOLERANCE):
             arm = int(np.argmax(np.abs(norms - 1.0)))
             raise InvalidInputError(
-                f"orientations for arm {arm} must be a unit quaternion (qw, qx, qy, qz), got "
+                f"orientations for arm {self._arm_name(arm)} must be a unit quaternion (qw, qx, "
+                f"qy, qz), got "
                 f"norm {norms[arm]:.4g}")
         rotations = np.empty((self.n_agents, 9))
         for i, quat in enumerate(quats / norms[:, None]):
             mujoco.mju_quat2Mat(rotations[i], quat)
         return rotations.reshape(-1, 3, 3)
+
+    def _arm_name(self, index: int) -> str:
+        return repr(self.scene.arms[index].name)
 
     def _set_rotations(self, rotations: NDArray[np.float64]) -> None:
         self._rotations[:] = rotations  # in place: the control arguments hold this array
@@ -367,7 +371,9 @@ class MujocoPlant:
         if np.any(outside):
             arm, joint = (int(k) for k in np.argwhere(outside)[0])
             raise InvalidInputError(
-                f"joints for arm {arm} joint {joint} must be within its limits "
+                f"joints for arm {self._arm_name(arm)} joint "
+                f"{self.model.joint(int(self.arms[arm].joints[joint])).name!r} must be within its "
+                "limits "
                 f"[{self._joint_low[arm, joint]:.4g}, {self._joint_high[arm, joint]:.4g}] rad, "
                 f"got {q[arm, joint]:.4g}")
         return q
@@ -380,7 +386,7 @@ class MujocoPlant:
         if np.any(outside):
             arm = int(np.argmax(outside))
             raise InvalidInputError(
-                f"{name} for arm {arm} is outside the {self.scene.name} workspace "
+                f"{name} for arm {self._arm_name(arm)} is outside the {self.scene.name} workspace "
                 f"[{self._low.tolist()}, {self._high.tolist()}] m, got "
                 f"{np.round(full[arm], 4).tolist()}"
             )
@@ -394,7 +400,8 @@ class MujocoPlant:
         for i, distance in enumerate(distances):
             if distance > self._reach[i] - _REACH_MARGIN_M:
                 raise InvalidInputError(
-                    f"{name} for arm {i} is out of the arm's reach (wrist {distance:.3f} m from "
+                    f"{name} for arm {self._arm_name(i)} is out of the arm's reach (wrist "
+                    f"{distance:.3f} m from "
                     f"the shoulder, at most {self._reach[i] - _REACH_MARGIN_M:.2f} m), got "
                     f"{np.round(full[i], 4).tolist()}"
                 )
