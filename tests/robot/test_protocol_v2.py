@@ -207,7 +207,8 @@ def test_joint_targets_reach_the_plant_posture() -> None:
         client.step(home, joints=posture)
         np.testing.assert_allclose(plant.posture, posture)
         with pytest.raises(InvalidInputError, match=r"^robot server: command refused, the arms "
-                                                    r"hold: joints for arm '\w+' joint '\w+/\w+' must be"):
+                                                    r"hold: joints for arm '\w+' joint '\w+/\w+' "
+                                                    r"must be"):
             client.step(home, joints=np.full((1, 7), 9.0))
         with pytest.raises(InvalidInputError) as info:
             client.step(home, joints=np.zeros((1, 3)))

@@ -31,8 +31,8 @@ description = "two {arm} arms holding a bar"
 tool_rotation = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
 package_paths = [{'' if package is None else f'"{package}"'}]
 [workspace]
-low = [{x - 0.1:.3f}, -0.45, {z - 0.1:.3f}]
-high = [{x + 0.1:.3f}, 0.45, {z + 0.15:.3f}]
+low = [{x - 0.1:.3f}, -0.3, {z - 0.1:.3f}]
+high = [{x + 0.1:.3f}, 0.3, {z + 0.15:.3f}]
 """
     for name, side in (("left", 1.0), ("right", -1.0)):
         text += f"""

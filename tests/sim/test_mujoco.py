@@ -160,7 +160,8 @@ def test_bad_commands_are_refused_and_the_arm_holds_still(
 def test_targets_out_of_reach_are_refused(stick: MujocoPlant) -> None:
     home = np.array(stick.scene.home)
     stick.reset(home)
-    with pytest.raises(InvalidInputError, match=r"command for arm 'left' is out of the arm's reach"):
+    with pytest.raises(InvalidInputError,
+                       match=r"command for arm 'left' is out of the arm's reach"):
         stick.step(home + [[0.25, 0.0, 0.75], [0.0, 0.0, 0.0]])
 
 

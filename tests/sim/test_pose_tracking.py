@@ -118,7 +118,8 @@ def test_bad_pose_targets_are_refused_before_anything_moves() -> None:
                                "quaternion (qw, qx, qy, qz), got norm 2")
     with pytest.raises(InvalidInputError, match=r"orientations must have shape \(1, 4\)"):
         plant.step(home, orientations=[[1.0, 0.0, 0.0]])
-    with pytest.raises(InvalidInputError, match=r"^joints for arm '\w+' joint '\w+/\w+' must be within"):
+    with pytest.raises(InvalidInputError,
+                       match=r"^joints for arm '\w+' joint '\w+/\w+' must be within"):
         plant.step(home, joints=np.full((1, plant.n_joints), 100.0))
     np.testing.assert_array_equal(plant.measure().extra["joint_position"], before)
 

@@ -113,20 +113,51 @@ def inspect(
         "--arms", help="Refuse a scene that does not have this many arms.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
-    """Load a scene and print what was loaded: arms, joint limits, sensors, objects."""
-    from ..sim.mujoco import describe_scene, load_scene
+    """Load a scene, print what was loaded and check what would break a run: home inside the
+    workspace and reachable, the workspace's corners reachable, joint-limit margins, wrist
+    forces and contacts at home. Exits 2 when a check fails."""
+    from .._errors import InvalidInputError
+    from ..sim.mujoco import check_scene, describe_scene, load_scene
 
     loaded = load_scene(scene, tuple(package_path or ()), n_arms=arms)
     info = describe_scene(loaded)
+    checks = check_scene(loaded)
+    info["checks"] = checks
     if as_json:
         print_json(info)
-        return
+    else:
+        _print_inspection(info)
+    if checks["errors"]:
+        raise InvalidInputError(f"scene {loaded.name!r} will not run: "
+                                + "; ".join(checks["errors"]))
+
+
+def _print_inspection(info: dict) -> None:
     typer.echo(f"scene {info['name']} ({info['file']}), timestep {info['timestep']} s")
+    checks = {arm["name"]: arm for arm in info["checks"]["arms"]}
     for arm in info["arms"]:
+        check = checks[arm["name"]]
         typer.echo(f"  arm {arm['name']}: {arm['dof']} joints, model {arm['model']}, "
                    f"tool at {arm['ee_position']} m, F/T sensor {arm['ft_sensor']}")
+        typer.echo(f"    home {arm['home']} m: inside the workspace "
+                   f"{_yes(check['home_inside_workspace'])}, reachable "
+                   f"{_yes(check['home_reachable'])}; workspace corners reached "
+                   f"{check['workspace_corners_reachable']:.0%}; joint-limit margin "
+                   f"{check['joint_limit_margin']:.3f} rad ({check['nearest_limit_joint']})")
+        if "wrist_force" in check:
+            typer.echo(f"    at home: wrist force {check['wrist_force']} N, carried weight "
+                       f"{check['carried_weight']} N")
     for body in info["objects"]:
         typer.echo(f"  object {body['name']}: {body['mass']} kg at {body['position']} m")
+    for contact in info["checks"]["contacts"]:
+        typer.echo(f"  contact at home: {' - '.join(contact['bodies'])}, "
+                   f"{contact['normal_force']} N")
+    for warning in info["checks"]["warnings"]:
+        typer.echo(f"  warning: {warning}")
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "NO"
 
 
 @app.command()

@@ -11,6 +11,7 @@ comotion from published LWR4 kinematics and masses). :class:`MujocoPlant` runs a
 from ._compose import ASSETS, build_model, describe_scene
 from ._control import ImpedanceGains, cartesian_impedance
 from ._ik import IKSolution, ik_solution, solve_ik
+from ._inspect import check_scene
 from ._person import PersonImpedance
 from ._plant import MujocoPlant
 from ._scene import ArmConfig, Grasp, Scene, SceneObject
@@ -29,6 +30,7 @@ __all__ = [
     "SceneObject",
     "build_model",
     "cartesian_impedance",
+    "check_scene",
     "describe_scene",
     "ik_solution",
     "list_scenes",

@@ -161,6 +161,10 @@ def _arm_spec(arm: ArmConfig, package_paths: tuple[str, ...]
         spec.compiler.fusestatic = False  # keep fixed links: they may be the end effector
         _resolve_meshes(spec, label, Path(arm.model).parent, package_paths)
     model = _compile(spec, f"{label} model {arm.model!r}")
+    for body in range(1, model.nbody):  # MuJoCo filters parent-child contacts unless the
+        parent = int(model.body_parentid[body])  # parent is welded to the world: a base
+        if parent > 0:  # link and the first link it carries would then grind at the joint
+            spec.add_exclude(bodyname1=model.body(parent).name, bodyname2=model.body(body).name)
     ee_body, ee_site = _end_effector(spec, model, arm, label)
     joints = _chain_joints(model, ee_body, label)
     actuators = [_motor(spec, model, joint, label) for joint in joints]
