@@ -1,15 +1,19 @@
-"""Inverse kinematics: the hand-written damped least squares ``solve_ik`` beside ``mink``.
+"""Inverse kinematics: comotion's multi-start ``solve_ik`` beside ``mink``.
 
 mink (PyPI ``mink``) is MuJoCo-based differential IK: each iteration solves a small QP (here
 with the ``daqp`` solver) for a joint step that reduces the task error within the joint limits
-(``ConfigurationLimit``). Both solvers run on the same targets from the same seeds, on the LWR
-of the built-in ``table-contact`` scene, to the same stopping rule (norm of the 6-D pose error,
-position in m and rotation vector in rad, below 1e-5, at most 300 iterations):
+(``ConfigurationLimit``). Both solvers run on the same targets to the same stopping rule (norm of
+the 6-D pose error, position in m and rotation vector in rad, below 1e-5, at most 300 iterations
+per start):
 
-- "near": targets of random joint angles (within 80 % of the limits), seeded 0.2 rad (normal, per
-  joint) away from them, the differential-IK use (a joint-space command close to the current
-  posture);
-- "far": the same targets seeded at the scene's IK seed (zero posture), the reset use.
+- LWR "near": targets of random joint angles (within 80 % of the limits), seeded 0.2 rad
+  (normal, per joint) away from them, the differential-IK use (a joint-space command close to
+  the current posture);
+- LWR "far": the same targets seeded at the zero posture;
+- third-party arms (pybullet_data's KUKA iiwa and Franka Panda, airo-models' UR5e), "no seed":
+  targets of random joint angles within the full limits (reachable by construction); ours
+  without a seed (multi-start: keyframes, zero posture, seeded random postures), mink from the
+  zero posture (one start: it is a local solver).
 
 Rows: median wall time per solve, ours beside mink's; the notes give the success rate, median
 iterations and median final pose error of each.
@@ -17,18 +21,28 @@ iterations and median final pose error of each.
 
 from __future__ import annotations
 
-import contextlib
+import shutil
 import statistics
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
+import airo_models
 import mink
 import mujoco
 import numpy as np
+import pybullet_data
 
 from _timing import row
-from comotion import ConvergenceError
-from comotion.sim.mujoco import MujocoPlant, solve_ik
+from comotion.sim.mujoco import MujocoPlant, ik_solution
+
+_PYBULLET = Path(pybullet_data.getDataPath())
+THIRD_PARTY = {
+    "iiwa": (_PYBULLET / "kuka_iiwa" / "model.urdf", "lbr_iiwa_link_7"),
+    "panda": (_PYBULLET / "franka_panda" / "panda.urdf", "panda_grasptarget"),
+    "ur5e": (Path(airo_models.__file__).parent / "arms" / "ur5e" / "ur5e.urdf", "tool0"),
+}
 
 TOLERANCE = 1e-5
 MAX_ITERATIONS = 300
@@ -50,13 +64,16 @@ def _pose_error(data: mujoco.MjData, site: int, target: np.ndarray,
     return float(np.linalg.norm(np.concatenate((position, vector))))
 
 
-def _targets(plant: MujocoPlant, n: int, rng: np.random.Generator
+def _targets(plant: MujocoPlant, n: int, rng: np.random.Generator, fraction: float = 0.8
              ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """(joint angles, tool position, tool rotation) of ``n`` random postures."""
+    """(joint angles, tool position, tool rotation) of ``n`` random postures, the joints within
+    ``fraction`` of their limits (unlimited ones within +-pi)."""
     arm, data = plant.arms[0], mujoco.MjData(plant.model)
+    low = np.where(np.isfinite(arm.joint_low), arm.joint_low, -np.pi)
+    high = np.where(np.isfinite(arm.joint_high), arm.joint_high, np.pi)
     out = []
     for _ in range(n):
-        q = rng.uniform(0.8 * arm.joint_low, 0.8 * arm.joint_high)
+        q = rng.uniform(fraction * low, fraction * high)
         data.qpos[arm.qpos] = q
         mujoco.mj_kinematics(plant.model, data)
         out.append((q, data.site_xpos[arm.site].copy(),
@@ -65,35 +82,25 @@ def _targets(plant: MujocoPlant, n: int, rng: np.random.Generator
 
 
 def _ours(plant: MujocoPlant, target: np.ndarray, rotation: np.ndarray,
-          seed: np.ndarray) -> tuple[bool, int, float]:
+          seed: np.ndarray | None) -> tuple[bool, int, float, float]:
+    """(converged, iterations over all starts, final pose error, seconds) of ik_solution."""
     arm, data = plant.arms[0], mujoco.MjData(plant.model)
-    for iterations in (*range(1, MAX_ITERATIONS), MAX_ITERATIONS):
-        try:  # solve_ik does not report its iterations: the smallest budget that succeeds
-            solve_ik(plant.model, data, arm, target, rotation, seed,
-                     tolerance=TOLERANCE, max_iterations=iterations)
-        except ConvergenceError:
-            continue
-        return True, iterations, _pose_error(data, arm.site, target, rotation)
-    return False, MAX_ITERATIONS, _pose_error(data, arm.site, target, rotation)
-
-
-def _ours_timed(plant: MujocoPlant, target: np.ndarray, rotation: np.ndarray,
-                seed: np.ndarray) -> float:
-    data = mujoco.MjData(plant.model)
     start = time.perf_counter()
-    with contextlib.suppress(ConvergenceError):
-        solve_ik(plant.model, data, plant.arms[0], target, rotation, seed,
-                 tolerance=TOLERANCE, max_iterations=MAX_ITERATIONS)
-    return time.perf_counter() - start
+    solution = ik_solution(plant.model, data, arm, target, rotation, seed,
+                           tolerance=TOLERANCE, max_iterations=MAX_ITERATIONS)
+    seconds = time.perf_counter() - start
+    return (solution.converged, solution.iterations,
+            _pose_error(data, arm.site, target, rotation), seconds)
 
 
 def _mink(plant: MujocoPlant, target: np.ndarray, rotation: np.ndarray,
-          seed: np.ndarray) -> tuple[bool, int, float, float]:
+          seed: np.ndarray | None) -> tuple[bool, int, float, float]:
     """(converged, iterations, final pose error, seconds) of mink from ``seed``."""
     model, arm = plant.model, plant.arms[0]
     start = time.perf_counter()
     q = np.zeros(model.nq)
-    q[arm.qpos] = np.clip(seed, arm.joint_low, arm.joint_high)
+    q[arm.qpos] = np.clip(np.zeros(len(arm.joints)) if seed is None else seed, arm.joint_low,
+                          arm.joint_high)
     configuration = mink.Configuration(model, q)
     task = mink.FrameTask(model.site(arm.site).name, "site", position_cost=1.0,
                           orientation_cost=1.0)
@@ -112,9 +119,8 @@ def _mink(plant: MujocoPlant, target: np.ndarray, rotation: np.ndarray,
 
 
 def _case(plant: MujocoPlant, cases: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
-          seeds: list[np.ndarray], label: str) -> dict[str, Any]:
+          seeds: list[np.ndarray | None], label: str) -> dict[str, Any]:
     ours = [_ours(plant, p, r, s) for (_, p, r), s in zip(cases, seeds, strict=True)]
-    ours_s = [_ours_timed(plant, p, r, s) for (_, p, r), s in zip(cases, seeds, strict=True)]
     theirs = [_mink(plant, p, r, s) for (_, p, r), s in zip(cases, seeds, strict=True)]
 
     def summary(results: list[tuple[Any, ...]]) -> str:
@@ -123,11 +129,40 @@ def _case(plant: MujocoPlant, cases: list[tuple[np.ndarray, np.ndarray, np.ndarr
                 f"{statistics.median(r[1] for r in solved) if solved else float('nan'):g} "
                 f"iterations, median error {statistics.median(r[2] for r in results):.1e}")
 
-    return row(f"IK solve, LWR, {label} seeds ({len(cases)} poses): s per solve",
-               statistics.median(ours_s), peer="mink 1.3 (daqp QP, ConfigurationLimit)",
+    return row(f"IK solve, {label} ({len(cases)} poses): s per solve",
+               statistics.median(r[3] for r in ours),
+               peer="mink 1.3 (daqp QP, ConfigurationLimit)",
                peer_seconds=statistics.median(r[3] for r in theirs),
                target="accurate to 1e-5 within the joint limits",
                notes=f"solve_ik: {summary(ours)}; mink: {summary(theirs)}")
+
+
+def _third_party(arm: str, n: int, rng: np.random.Generator) -> dict[str, Any]:
+    folder = Path(tempfile.mkdtemp())
+    try:
+        path = folder / f"{arm}.toml"
+        path.write_text(_one_arm_scene(arm), encoding="utf-8")
+        plant = MujocoPlant(path)
+    finally:
+        shutil.rmtree(folder)
+    cases = _targets(plant, n, rng, fraction=1.0)
+    dof = len(plant.arms[0].joints)
+    return _case(plant, cases, [None] * n, f"{arm} ({dof} DOF), no seed")
+
+
+def _one_arm_scene(arm: str) -> str:
+    model, tip = THIRD_PARTY[arm]
+    return f"""
+package_paths = ["{model.parent}"]
+[workspace]
+low = [-1.0, -1.0, -1.0]
+high = [1.0, 1.0, 1.5]
+[[arms]]
+name = "arm"
+model = "{model}"
+end_effector = "{tip}"
+home = [0.4, 0.0, 0.4]
+"""
 
 
 def run(quick: bool) -> list[dict[str, Any]]:
@@ -138,4 +173,6 @@ def run(quick: bool) -> list[dict[str, Any]]:
     near = [q + rng.normal(0.0, 0.2, q.shape) for q, _, _ in cases]
     far = [np.zeros(len(plant.arms[0].joints)) for _ in cases]
     _mink(plant, cases[0][1], cases[0][2], near[0])  # warm (imports, first QP)
-    return [_case(plant, cases, near, "near"), _case(plant, cases, far, "far")]
+    rows = [_case(plant, cases, near, "LWR, near seeds"),
+            _case(plant, cases, far, "LWR, far seeds")]
+    return rows + [_third_party(arm, n, rng) for arm in THIRD_PARTY]
