@@ -1,7 +1,14 @@
 """Offscreen rendering of the MuJoCo scenes, composition and encoding of frames."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import imageio.v3 as iio
+import mujoco
 import numpy as np
+import pybullet_data
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -22,6 +29,7 @@ from comotion.render import (
     encode_png,
     encode_video,
     gl_available,
+    gl_backend,
     grid,
     render_epochs,
     replay,
@@ -31,6 +39,7 @@ from comotion.render import (
 )
 from comotion.sim.mujoco import MujocoPlant
 
+PANDA = Path(pybullet_data.getDataPath()) / "franka_panda"
 needs_gl = pytest.mark.skipif(not gl_available(), reason=NO_GL_MESSAGE)
 
 
@@ -298,3 +307,89 @@ def test_cli_render_writes_a_png_and_a_video(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.strip().splitlines() == [
         f"comotion: error: out must end in .png, .webm or .mp4, got '{tmp_path / 'run.gif'}'"]
+
+
+# -- render options, progress, package paths, notebook display --------------------------------
+def _panda_scene(tmp_path):
+    text = f"""
+tool_rotation = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
+[workspace]
+low = [0.3, -0.3, 0.2]
+high = [0.7, 0.3, 0.8]
+[[arms]]
+name = "arm"
+model = "{PANDA / 'panda.urdf'}"
+end_effector = "panda_grasptarget"
+home = [0.5, 0.0, 0.45]
+"""
+    path = tmp_path / "panda.toml"
+    path.write_text(text)
+    return path
+
+
+def test_cli_render_refuses_camera_options_for_a_model_camera(tmp_path, capsys):
+    assert main(["sim", "render", "stick", "--camera", "top", "--azimuth", "10", "--out",
+                 str(tmp_path / "x.png")]) == 2
+    assert capsys.readouterr().err == (
+        "comotion: error: --camera 'top' is a model camera: it takes no --azimuth\n")
+    scene = _panda_scene(tmp_path)
+    assert main(["sim", "render", str(scene), "--out", str(tmp_path / "x.png")]) == 2
+    assert capsys.readouterr().err.startswith(
+        "comotion: error: arm 'arm': cannot resolve 'package://meshes/collision/link0.obj'")
+
+
+@needs_gl
+def test_cli_render_takes_package_paths_a_free_camera_and_reports_progress(tmp_path, capsys):
+    scene = _panda_scene(tmp_path)
+    frames = {}
+    for name, view in (("near", ["--distance", "1.0"]), ("far", ["--distance", "3.0"])):
+        out = tmp_path / f"{name}.png"
+        assert main(["sim", "render", str(scene), "--package-path", str(PANDA), "--out",
+                     str(out), "--duration", "0.1", "--width", "160", "--height", "120",
+                     "--lookat", "0.3", "0.0", "0.4", *view]) == 0
+        captured = capsys.readouterr()
+        assert captured.out == f"wrote {out}\n"
+        assert captured.err.splitlines()[-1] == "  render [" + 20 * "#" + "] 100.0%"
+        frames[name] = iio.imread(out)
+    # closer, the arm fills more of the frame: fewer pixels of the plain background
+    background = [int(np.sum(np.all(f == f[0, 0], axis=-1))) for f in frames.values()]
+    assert frames["near"].shape == (120, 160, 3) and background[0] < background[1]
+
+
+def test_a_plant_describes_itself(tmp_path):
+    plant = MujocoPlant("stick")
+    assert repr(plant) == ("<MujocoPlant scene 'stick': arms left (7 joints), right (7 joints); "
+                           "axes 'xyz'; 2000 Hz physics; not reset>")
+    plant.reset(plant.scene.home)
+    assert repr(plant).endswith("; t = 0.000 s>")
+
+
+_NOTEBOOK = """
+import sys
+from comotion.sim.mujoco import MujocoPlant
+plant = MujocoPlant("stick")
+plant.reset(plant.scene.home)
+png = plant._repr_png_()
+sys.stdout.buffer.write(b"none" if png is None else png)
+"""
+
+
+@needs_gl
+def test_a_plant_shows_a_frame_in_a_notebook():
+    # a notebook kernel started with MUJOCO_GL naming the machine's offscreen backend
+    env = dict(os.environ, MUJOCO_GL=gl_backend(), PYOPENGL_PLATFORM=gl_backend())
+    done = subprocess.run([sys.executable, "-c", _NOTEBOOK], env=env, capture_output=True,
+                          timeout=300, check=True)
+    png = done.stdout
+    assert png.startswith(b"\x89PNG\r\n\x1a\n")
+    frame = iio.imread(png)
+    assert frame.shape == (360, 480, 3)
+    assert _red_pixels(frame) > 200 and frame.std() > 20  # the held stick is in view
+
+
+def test_a_plant_without_gl_shows_its_text(monkeypatch):
+    def no_context(*args, **kwargs):
+        raise RuntimeError("no GL")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_context)
+    assert MujocoPlant("stick")._repr_png_() is None

@@ -162,7 +162,8 @@ def _yes(flag: bool) -> str:
 
 @app.command()
 def render(
-    scene: Annotated[str, typer.Argument(help="Scene name (see `comotion sim scenes`).")],
+    scene: Annotated[str, typer.Argument(help="Scene name (see `comotion sim scenes`) or a "
+                                              "scene .toml file.")],
     out: Annotated[str, typer.Option("--out", help="Output file: .webm or .mp4 (video) or .png "
                                                    "(the last frame).")],
     skill: Annotated[str | None, typer.Option(
@@ -170,11 +171,47 @@ def render(
     duration: Annotated[float, typer.Option("--duration", help="Simulated time, s.")] = 2.0,
     width: Annotated[int, typer.Option("--width", help="Frame width, pixels.")] = 640,
     height: Annotated[int, typer.Option("--height", help="Frame height, pixels.")] = 480,
+    package_path: Annotated[list[Path] | None, _PACKAGE_PATH] = None,
+    camera: Annotated[str | None, typer.Option(
+        "--camera", help="A camera of the model, by name (instead of the free camera).")] = None,
+    azimuth: Annotated[float | None, typer.Option(
+        "--azimuth", help="Free camera azimuth, deg (default 155).")] = None,
+    elevation: Annotated[float | None, typer.Option(
+        "--elevation", help="Free camera elevation, deg, -90 .. 90 (default -20).")] = None,
+    distance: Annotated[float | None, typer.Option(
+        "--distance", help="Free camera distance to the point looked at, m (default 2).")] = None,
+    lookat: Annotated[tuple[float, float, float] | None, typer.Option(
+        "--lookat", help="Point the free camera looks at, X Y Z in m (default: between the "
+        "arms' bases and homes).")] = None,
 ) -> None:
     """Render scene SCENE offscreen (EGL or OSMesa) as a video or a single frame."""
+    from ..experiments import Progress
     from ..io import load_skill
     from ..render import render_scene
+    from ..sim.mujoco import load_scene
 
-    loaded = None if skill is None else load_skill(skill)
-    path = render_scene(scene, out, skill=loaded, duration=duration, width=width, height=height)
+    loaded = load_scene(scene, tuple(package_path or ()))
+    view = _camera(loaded, camera, azimuth=azimuth, elevation=elevation, distance=distance,
+                   lookat=lookat)
+    dmp = None if skill is None else load_skill(skill)
+    progress = Progress()
+    path = render_scene(scene, out, skill=dmp, duration=duration, width=width,
+                        height=height, camera=view, package_paths=tuple(package_path or ()),
+                        progress=lambda done, total: progress.update("render", done, total))
     typer.echo(f"wrote {path}")
+
+
+def _camera(scene: object, name: str | None, **free: object) -> object:
+    """The named model camera, or the scene's default free camera with the given changes."""
+    from dataclasses import replace
+
+    from .._errors import InvalidInputError
+    from ..render import default_camera
+
+    changes = {k: v for k, v in free.items() if v is not None}
+    if name is not None:
+        if changes:
+            raise InvalidInputError(f"--camera {name!r} is a model camera: it takes no "
+                                    f"{', '.join('--' + k for k in changes)}")
+        return name
+    return replace(default_camera(scene), **changes)  # type: ignore[arg-type]

@@ -27,7 +27,8 @@ __all__ = ["render_epochs", "render_scene", "replay", "skill_commands"]
 
 
 def replay(plant: MujocoPlant, commands: ArrayLike, renderer: Renderer, *,
-           samples: Sequence[int], label: str = "") -> list[NDArray[np.uint8]]:
+           samples: Sequence[int], label: str = "",
+           progress: Callable[[int, int], None] | None = None) -> list[NDArray[np.uint8]]:
     """Reset ``plant`` at ``commands[0]``, step it through ``commands[1:]``, draw chosen samples.
 
     Parameters
@@ -41,6 +42,8 @@ def replay(plant: MujocoPlant, commands: ArrayLike, renderer: Renderer, *,
         Sample indices (0 .. n_samples - 1) to draw, in any order.
     label : str
         Text drawn before the time on each frame.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each control period stepped.
 
     Returns
     -------
@@ -58,6 +61,8 @@ def replay(plant: MujocoPlant, commands: ArrayLike, renderer: Renderer, *,
     for index in range(last + 1):
         if index > 0:
             plant.step(commands[index])
+            if progress is not None:
+                progress(index, last)
         if index in pending:
             pending.discard(index)
             text = f"{label}  t = {plant.time:.2f} s" if label else f"t = {plant.time:.2f} s"
@@ -177,23 +182,29 @@ def skill_commands(plant: MujocoPlant, skill: Any, duration: float) -> NDArray[n
 
 def render_scene(scene: str, out: str | os.PathLike[str], *, skill: Any = None,
                  duration: float = 2.0, width: int = 640, height: int = 480, fps: float = 25.0,
-                 camera: Camera | str | None = None, shadows: bool = True) -> Path:
+                 camera: Camera | str | None = None, shadows: bool = True,
+                 package_paths: Sequence[str | os.PathLike[str]] = (),
+                 progress: Callable[[int, int], None] | None = None) -> Path:
     """Render a scene run to ``out``: a video (.webm, .mp4) or the last frame (.png).
 
     The arms start at their home positions (the first arm at the skill's start) and the first
-    arm follows ``skill`` (see :func:`skill_commands`) for ``duration`` s.
+    arm follows ``skill`` (see :func:`skill_commands`) for ``duration`` s. ``camera`` is a free
+    :class:`Camera` or a model camera's name (default: :func:`default_camera`);
+    ``package_paths`` resolve the scene's ``package://`` URIs; ``progress(done, total)`` is
+    called after each control period simulated.
     """
     suffix = Path(out).suffix.lower().lstrip(".")
     if suffix not in ("png", *VIDEO_FORMATS):
         raise InvalidInputError(f"out must end in .png, .webm or .mp4, got {str(out)!r}")
-    plant = MujocoPlant(scene)
+    plant = MujocoPlant(scene, package_paths=tuple(package_paths))
     commands = skill_commands(plant, skill, duration)
     fps = check_positive("fps", fps)
     every = max(1, int(round(1.0 / (fps * plant.dt))))
     samples = [len(commands) - 1] if suffix == "png" else range(0, len(commands), every)
     with Renderer(plant.model, width=width, height=height, shadows=shadows,
                   camera=camera if camera is not None else default_camera(plant.scene)) as renderer:
-        frames = replay(plant, commands, renderer, samples=samples, label=scene)
+        frames = replay(plant, commands, renderer, samples=samples, label=plant.scene.name,
+                        progress=progress)
     data = (encode_png(frames[0]) if suffix == "png"
             else encode_video(frames, fps=1.0 / (every * plant.dt), video_format=suffix))
     return atomic_write_bytes(out, data)

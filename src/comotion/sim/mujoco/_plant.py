@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+import zlib
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -165,6 +167,40 @@ class MujocoPlant:
                          *self._control_tail)
         self.data.ctrl[:] = 0.0
         orientation_error(np.eye(3), np.eye(3))  # solve_ik's (reset), compiled alike
+
+    def __repr__(self) -> str:
+        arms = ", ".join(f"{a.name} ({len(h.joints)} joints)"
+                         for a, h in zip(self.scene.arms, self.arms, strict=True))
+        state = f"t = {self._t:.3f} s" if self._ready else "not reset"
+        return (f"<MujocoPlant scene {self.scene.name!r}: arms {arms}; axes {self.axes!r}; "
+                f"{1.0 / self.model.opt.timestep:.0f} Hz physics; {state}>")
+
+    def _repr_png_(self) -> bytes | None:
+        """A 480x360 frame of the scene as it is now, for Jupyter; None (the text is shown)
+        when MuJoCo cannot make a GL context here (set ``MUJOCO_GL=egl`` or ``osmesa``)."""
+        try:
+            renderer = mujoco.Renderer(self.model, 360, 480)
+        except Exception:  # no GL context here (any of several errors): show __repr__
+            return None
+        try:
+            data = self.data
+            if not self._ready:  # the zero posture, kinematics only
+                data = mujoco.MjData(self.model)
+                mujoco.mj_forward(self.model, data)
+            renderer.update_scene(data, camera=self._snapshot_camera())
+            return _png(renderer.render())
+        finally:
+            renderer.close()
+
+    def _snapshot_camera(self) -> mujoco.MjvCamera:
+        """A free camera in front of the arms looking at their bases and homes."""
+        camera = mujoco.MjvCamera()
+        bases = np.array([arm.position for arm in self.scene.arms])
+        camera.lookat[:] = 0.5 * (bases.mean(axis=0) + self._home.mean(axis=0))
+        camera.distance = 2.0
+        camera.azimuth = 155.0
+        camera.elevation = -20.0
+        return camera
 
     # -- the Plant protocol -------------------------------------------------------------------
     def reset(self, position: ArrayLike, orientations: ArrayLike | None = None) -> Measurement:
@@ -491,6 +527,20 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
     return np.stack((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
                      a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
                      a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), axis=1)
+
+
+def _png(image: NDArray[np.uint8]) -> bytes:
+    """The PNG file of an RGB image (height, width, 3): one IDAT, no filtering."""
+    height, width, _ = image.shape
+    rows = b"".join(b"\x00" + image[y].tobytes() for y in range(height))
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return (struct.pack(">I", len(body)) + kind + body
+                + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(rows, 6)) + chunk(b"IEND", b""))
 
 
 def _seed(arm: str, seed: tuple[float, ...], n_joints: int) -> NDArray[np.float64]:
