@@ -55,6 +55,7 @@ def serve(
     mode = check_mode(mode, "--mode")
     key = None if key_file is None else read_key(key_file)
     plant = MujocoPlant(scene, axes=axes, package_paths=tuple(package_path or ()))
+    _warn_before_running(plant.scene)
     server = RobotServer(plant, host=host, port=port, mode=mode, key=key, record=record)
     logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="comotion: %(message)s")
     terminated = threading.Event()
@@ -87,6 +88,15 @@ def serve(
         print_json({"scene": scene, "port": bound_port, "mode": mode, "stats": stats})
     else:
         typer.echo(" ".join(f"{k}={v}" for k, v in sorted(stats.items())) or "no packets")
+
+
+def _warn_before_running(scene: object) -> None:
+    """Print the scene's checks at home (hidden forces, thin margins) as warnings on stderr."""
+    from ..sim.mujoco import check_scene
+
+    checks = check_scene(scene, corners=False)  # type: ignore[arg-type]
+    for line in checks["errors"] + checks["warnings"]:
+        sys.stderr.write(f"comotion: warning: {line}\n")
 
 
 @app.command()
@@ -144,6 +154,9 @@ def _print_inspection(info: dict) -> None:
                    f"{_yes(check['home_reachable'])}; workspace corners reached "
                    f"{check['workspace_corners_reachable']:.0%}; joint-limit margin "
                    f"{check['joint_limit_margin']:.3f} rad ({check['nearest_limit_joint']})")
+        if any(check["added_armature"]):
+            typer.echo(f"    rotor inertia added where the model has none: "
+                       f"{check['added_armature']} kg m^2")
         if "wrist_force" in check:
             typer.echo(f"    at home: wrist force {check['wrist_force']} N, carried weight "
                        f"{check['carried_weight']} N")
@@ -191,6 +204,7 @@ def render(
     from ..sim.mujoco import load_scene
 
     loaded = load_scene(scene, tuple(package_path or ()))
+    _warn_before_running(loaded)
     view = _camera(loaded, camera, azimuth=azimuth, elevation=elevation, distance=distance,
                    lookat=lookat)
     dmp = None if skill is None else load_skill(skill)

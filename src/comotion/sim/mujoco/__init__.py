@@ -9,7 +9,7 @@ comotion from published LWR4 kinematics and masses). :class:`MujocoPlant` runs a
 """
 
 from ._compose import ASSETS, build_model, describe_scene
-from ._control import ImpedanceGains, cartesian_impedance
+from ._control import ImpedanceGains, cartesian_impedance, stabilising_armature
 from ._ik import IKSolution, ik_solution, solve_ik
 from ._inspect import check_scene
 from ._person import PersonImpedance
@@ -36,4 +36,5 @@ __all__ = [
     "list_scenes",
     "load_scene",
     "solve_ik",
+    "stabilising_armature",
 ]

@@ -29,8 +29,11 @@ _THIN_MARGIN_RAD = 0.1  # joint-limit margin at home that warns, rad
 _CONTACT_FLOOR_N = 0.01  # contacts with a smaller normal force are not listed, N
 
 
-def check_scene(scene: Scene) -> dict[str, Any]:
+def check_scene(scene: Scene, *, corners: bool = True) -> dict[str, Any]:
     """Check a loaded scene before a run; plain data (``sim inspect --json``'s ``checks``).
+
+    ``corners=False`` skips the workspace corners (eight IK problems per arm, the slow part),
+    for a quick look before serving or rendering.
 
     Returns
     -------
@@ -39,21 +42,22 @@ def check_scene(scene: Scene) -> dict[str, Any]:
         ``home_pose_error`` (of the best IK found), ``workspace_corners_reachable`` (fraction
         of the 8 corners), ``joint_limit_margin`` (rad) and ``nearest_limit_joint`` at home,
         ``wrist_force`` (N, world frame, at home) and ``carried_weight`` (N, its share of the
-        held objects' weight); ``contacts``: body pairs touching at home with their normal
+        held objects' weight), ``added_armature`` (kg m^2 per joint, see
+        :func:`stabilising_armature`); ``contacts``: body pairs touching at home with their normal
         force, N; ``errors`` and ``warnings``: one line each, naming the arm.
     """
     plant = MujocoPlant(scene)
     errors: list[str] = []
     warnings: list[str] = []
-    arms = [_arm_checks(plant, i, errors, warnings) for i in range(plant.n_agents)]
+    arms = [_arm_checks(plant, i, errors, warnings, corners) for i in range(plant.n_agents)]
     contacts: list[dict[str, Any]] = []
     if not errors:
         _hold_home(plant, arms, contacts, errors, warnings)
     return {"arms": arms, "contacts": contacts, "errors": errors, "warnings": warnings}
 
 
-def _arm_checks(plant: MujocoPlant, index: int, errors: list[str],
-                warnings: list[str]) -> dict[str, Any]:
+def _arm_checks(plant: MujocoPlant, index: int, errors: list[str], warnings: list[str],
+                with_corners: bool) -> dict[str, Any]:
     config, arm = plant.scene.arms[index], plant.arms[index]
     rotation = plant.scene.rotations()[index]
     home = np.array(config.home)
@@ -63,7 +67,7 @@ def _arm_checks(plant: MujocoPlant, index: int, errors: list[str],
     seed = None if config.ik_seed is None else np.array(config.ik_seed)
     solution = ik_solution(plant.model, data, arm, home, rotation, seed)
     corners = [ik_solution(plant.model, data, arm, np.array(c), rotation, seed).converged
-               for c in itertools.product(*zip(low, high, strict=True))]
+               for c in itertools.product(*zip(low, high, strict=True))] if with_corners else []
     margins = np.minimum(solution.joints - arm.joint_low, arm.joint_high - solution.joints)
     nearest = plant.model.joint(int(arm.joints[int(np.argmin(margins))])).name
     label = f"arm {config.name!r}"
@@ -77,7 +81,7 @@ def _arm_checks(plant: MujocoPlant, index: int, errors: list[str],
     elif float(np.min(margins)) < _THIN_MARGIN_RAD:
         warnings.append(f"{label}: joint {nearest!r} is {float(np.min(margins)):.3f} rad from "
                         "its limit at home")
-    if not all(corners):
+    if with_corners and not all(corners):
         warnings.append(f"{label}: the tool reaches {sum(corners)} of the workspace's 8 corners "
                         "at its orientation (commands beyond are refused)")
     return {
@@ -85,9 +89,10 @@ def _arm_checks(plant: MujocoPlant, index: int, errors: list[str],
         "home_inside_workspace": inside,
         "home_reachable": solution.converged,
         "home_pose_error": solution.error,
-        "workspace_corners_reachable": sum(corners) / len(corners),
+        "workspace_corners_reachable": sum(corners) / len(corners) if corners else None,
         "joint_limit_margin": float(np.min(margins)),
         "nearest_limit_joint": nearest,
+        "added_armature": [round(float(a), 6) for a in plant.added_armature[index]],
     }
 
 

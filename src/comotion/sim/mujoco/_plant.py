@@ -76,6 +76,9 @@ class MujocoPlant:
         Number of arms; number of commanded axes.
     gains : tuple of ImpedanceGains
         Controller gains of each arm.
+    added_armature : list of ndarray
+        Rotor inertia, kg m^2, given to each arm's joints that had none (see
+        :func:`stabilising_armature`; zero where the model has an armature).
     """
 
     def __init__(
@@ -103,8 +106,10 @@ class MujocoPlant:
         self.model, layouts = compose(self.scene)
         self.data = mujoco.MjData(self.model)
         self.arms = [ArmHandles.find(self.model, layout) for layout in layouts]
-        for arm, arm_gains in zip(self.arms, self.gains, strict=True):
-            self.model.dof_armature[arm.dofs] += stabilising_armature(self.model, arm, arm_gains)
+        self.added_armature = [stabilising_armature(self.model, arm, arm_gains)
+                               for arm, arm_gains in zip(self.arms, self.gains, strict=True)]
+        for arm, added in zip(self.arms, self.added_armature, strict=True):
+            self.model.dof_armature[arm.dofs] += added
         if len({len(arm.joints) for arm in self.arms}) != 1:
             raise InvalidInputError(
                 f"the arms of scene {self.scene.name!r} must have the same number of joints, "
