@@ -3,12 +3,13 @@
 A single damped-least-squares descent finds the pose only from a start in the right basin: from
 a stretched, singular zero posture (a UR arm's) or against a joint limit (an xArm's) it stalls
 short of a reachable target. :func:`solve_ik` therefore descends from several starts in a fixed
-order (the caller's seed, the arm model's keyframes, its zero posture and seeded random
-postures within the joint limits) and calls a target unreachable only when none of them reaches
-it. Each descent is Levenberg-Marquardt on the 6-D pose error (position in m, rotation vector in
-rad) with the joints that sit on a limit and push outwards frozen, so a limit does not swallow
-the step. mink (a QP per step) was measured beside it (``benchmarks/bench_ik.py``): it is a
-local solver as well, needs the same starts, and is not faster per solve.
+order (the caller's seed, the arm model's keyframes, its zero posture, the middle of its joint
+ranges and seeded random postures within the limits) and calls a target unreachable only when
+none of them reaches it. Each descent is Levenberg-Marquardt on the 6-D pose error (position
+in m, rotation vector in rad) with the joints that sit on a limit and push outwards frozen, so
+a limit does not swallow the step. mink (a QP per step) was measured beside it
+(``benchmarks/bench_ik.py``): it is a local solver as well, needs the same starts, and is not
+faster per solve.
 """
 
 from __future__ import annotations
@@ -84,10 +85,10 @@ def solve_ik(
     """Joint angles (n,), rad, within limits, that put the arm's tool at the target pose.
 
     Descends from ``seed`` (if given) and, while no start has reached the pose, from the arm
-    model's keyframes, its zero posture and ``n_random`` postures drawn uniformly within the
-    joint limits from ``rng`` (default: ``np.random.default_rng(0)``, so the result is
-    deterministic); see :func:`ik_solution`. Writes the solution into ``data.qpos`` (the caller
-    owns ``data``).
+    model's keyframes, its zero posture, the middle of its joint ranges (when that differs) and
+    ``n_random`` postures drawn uniformly within the joint limits from ``rng`` (default:
+    ``np.random.default_rng(0)``, so the result is deterministic); see :func:`ik_solution`.
+    Writes the solution into ``data.qpos`` (the caller owns ``data``).
 
     Raises
     ------
@@ -219,9 +220,13 @@ def _starts(arm: ArmHandles, seed: NDArray[np.float64] | None, n_random: int,
         yield "seed", clip(seed)
     for key in arm.keyframes:
         yield "keyframe", clip(key)
-    yield "zero", clip(np.zeros(len(arm.joints)))
+    zero = clip(np.zeros(len(arm.joints)))
+    yield "zero", zero
     low = np.where(np.isfinite(arm.joint_low), arm.joint_low, -_UNLIMITED_RANGE)
     high = np.where(np.isfinite(arm.joint_high), arm.joint_high, _UNLIMITED_RANGE)
+    middle = 0.5 * (low + high)  # a ready posture of arms whose zero is on a limit
+    if not np.allclose(middle, zero):
+        yield "middle", middle
     for _ in range(n_random):
         yield "random", rng.uniform(low, high)
 
