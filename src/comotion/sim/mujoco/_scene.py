@@ -35,7 +35,8 @@ class ArmConfig:
     home : tuple of float
         Default tool position, m (world frame).
     ik_seed : tuple of float or None
-        Joint angles, rad, that inverse kinematics starts from (None: all zero).
+        Joint angles, rad, that inverse kinematics starts from first (None: no seed, the
+        multi-start of :func:`solve_ik` places the arm).
     gains : ImpedanceGains
         Gains of the arm's Cartesian impedance controller.
     tool_rotation : tuple or None
