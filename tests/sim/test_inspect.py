@@ -95,3 +95,18 @@ def test_a_hidden_force_at_home_is_reported(
     text = capsys.readouterr().out
     assert "  contact at home: bar - table, " in text
     assert "  warning: arm 'left': " in text
+
+
+def test_serve_and_render_warn_about_a_hidden_force(
+        capsys: pytest.CaptureFixture[str], third_party_scene: Callable[..., Path],
+        tmp_path: Path) -> None:
+    path = third_party_scene("ur5e")
+    path.write_text(path.read_text()
+                    + "[table]\nposition = [0.45, 0.0, 0.1975]\nsize = [0.1, 0.1, 0.1975]\n")
+    warning = "comotion: warning: arm 'left': "
+    main(["sim", "serve", "--scene", str(path), "--port", "0", "--duration", "0.1"])
+    assert warning in capsys.readouterr().err
+    main(["sim", "render", str(path), "--out", str(tmp_path / "f.png"), "--duration", "0.05",
+          "--width", "32", "--height", "24"])  # warns before it renders (if GL is here)
+    err = capsys.readouterr().err
+    assert err.startswith(warning) and " N on the wrist at home, but it carries " in err
