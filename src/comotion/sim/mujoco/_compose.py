@@ -57,6 +57,9 @@ def compose(scene: Scene) -> tuple[mujoco.MjModel, list[ArmLayout]]:
         spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name=grasp.weld,
                           objtype=mujoco.mjtObj.mjOBJ_BODY, name1=layout.tool_body,
                           name2=grasp.object, solref=_GRIP_SOLREF)
+        if spec.body(grasp.object) is not None:  # else refused below, after compiling
+            for body in layout.wrist_bodies:  # a held object never collides with its holder
+                spec.add_exclude(bodyname1=grasp.object, bodyname2=body)
     model = _compile(spec, f"scene {scene.name!r}")
     for grasp in scene.grasps:
         _require(model, mujoco.mjtObj.mjOBJ_SITE, grasp.site, f"grasp of arm {grasp.arm!r}",
@@ -82,7 +85,7 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     arms = []
-    for arm, layout in zip(scene.arms, layouts, strict=True):
+    for arm, layout, rotation in zip(scene.arms, layouts, scene.rotations(), strict=True):
         site = model.site(layout.site).id
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, data.site_xmat[site])
@@ -99,6 +102,7 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
             "torque_limits": [float(model.actuator(a).ctrlrange[1]) for a in layout.actuators],
             "ft_sensor": layout.ft_site,
             "home": list(arm.home),
+            "tool_rotation": rotation.tolist(),
         })
     bodies = [*([scene.table] if scene.table else []), *scene.objects]
     return {
@@ -173,6 +177,10 @@ def _arm_spec(arm: ArmConfig, package_paths: tuple[str, ...]
         spec.compiler.fusestatic = False  # keep fixed links: they may be the end effector
         _resolve_meshes(spec, label, Path(arm.model).parent, package_paths)
     model = _compile(spec, f"{label} model {arm.model!r}")
+    for body in range(1, model.nbody):  # MuJoCo filters parent-child contacts unless the
+        parent = int(model.body_parentid[body])  # parent is welded to the world: a base
+        if parent > 0:  # link and the first link it carries would then grind at the joint
+            spec.add_exclude(bodyname1=model.body(parent).name, bodyname2=model.body(body).name)
     ee_body, ee_site = _end_effector(spec, model, arm, label)
     joints = _chain_joints(model, ee_body, label)
     actuators = [_motor(spec, model, joint, label) for joint in joints]
@@ -190,8 +198,25 @@ def _arm_spec(arm: ArmConfig, package_paths: tuple[str, ...]
     layout = ArmLayout(prefix=p, joints=tuple(p + j for j in joints),
                        actuators=tuple(p + a for a in actuators), site=p + ee_site,
                        ft_site=p + ft_site, force_sensor=p + force, torque_sensor=p + torque,
-                       tool_body=p + tool_body)
+                       tool_body=p + tool_body, keyframes=_keyframes(model, joints),
+                       wrist_bodies=tuple(p + b for b in _wrist_bodies(model, joints)))
     return spec, layout
+
+
+def _wrist_bodies(model: mujoco.MjModel, joints: list[str]) -> list[str]:
+    """Names of the bodies in the subtree of the body of the third-last chain joint."""
+    root = int(model.jnt_bodyid[model.joint(joints[max(0, len(joints) - 3)]).id])
+    inside = {root}
+    for body in range(root + 1, model.nbody):  # bodies are numbered parents first
+        if int(model.body_parentid[body]) in inside:
+            inside.add(body)
+    return [model.body(b).name for b in sorted(inside)]
+
+
+def _keyframes(model: mujoco.MjModel, joints: list[str]) -> tuple[tuple[float, ...], ...]:
+    """The chain's joint angles in each keyframe of the arm model, rad."""
+    adr = [int(model.joint(j).qposadr[0]) for j in joints]
+    return tuple(tuple(float(v) for v in model.key_qpos[k, adr]) for k in range(model.nkey))
 
 
 def _resolve_meshes(spec: mujoco.MjSpec, label: str, folder: Path,

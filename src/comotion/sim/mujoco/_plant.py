@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+import zlib
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -14,7 +16,14 @@ from ..._errors import ConvergenceError, InvalidInputError
 from ...plant import Measurement
 from ...validation import check_array, check_int, check_positive
 from ._compose import compose
-from ._control import ArmHandles, ImpedanceGains, control_all_arms, orientation_error, solve_ik
+from ._control import (
+    ArmHandles,
+    ImpedanceGains,
+    control_all_arms,
+    orientation_error,
+    stabilising_armature,
+)
+from ._ik import solve_ik
 from ._person import PersonImpedance
 from ._scene import Scene
 from ._scene_file import load_scene
@@ -72,6 +81,9 @@ class MujocoPlant:
         Number of arms; number of commanded axes.
     gains : tuple of ImpedanceGains
         Controller gains of each arm.
+    added_armature : list of ndarray
+        Rotor inertia, kg m^2, given to each arm's joints that had none (see
+        :func:`stabilising_armature`; zero where the model has an armature).
     """
 
     def __init__(
@@ -99,6 +111,10 @@ class MujocoPlant:
         self.model, layouts = compose(self.scene)
         self.data = mujoco.MjData(self.model)
         self.arms = [ArmHandles.find(self.model, layout) for layout in layouts]
+        self.added_armature = [stabilising_armature(self.model, arm, arm_gains)
+                               for arm, arm_gains in zip(self.arms, self.gains, strict=True)]
+        for arm, added in zip(self.arms, self.added_armature, strict=True):
+            self.model.dof_armature[arm.dofs] += added
         if len({len(arm.joints) for arm in self.arms}) != 1:
             raise InvalidInputError(
                 f"the arms of scene {self.scene.name!r} must have the same number of joints, "
@@ -111,8 +127,8 @@ class MujocoPlant:
         self.n_dims = len(self.axes)
         self._columns = np.array([_AXES.index(a) for a in self.axes])
         self._home = np.array(self.scene.home, dtype=np.float64)
-        # one target orientation per arm (the scene's tool rotation until orientation commands)
-        self._rotations = np.repeat(self.scene.rotation()[None], self.n_agents, axis=0)
+        # one target orientation per arm (the arm's tool rotation until orientation commands)
+        self._rotations = self.scene.rotations()
         self._target_quaternions = np.empty((self.n_agents, 4))
         self._low = np.array(self.scene.workspace_low)
         self._high = np.array(self.scene.workspace_high)
@@ -136,7 +152,7 @@ class MujocoPlant:
         self._arm_act = np.array([a.actuators for a in self.arms])
         self._torque_limit = np.array([a.torque_limit for a in self.arms])
         self._posture = np.zeros((self.n_agents, len(self.arms[0].joints)))
-        self._seeds = [np.zeros(len(arm.joints)) if cfg.ik_seed is None
+        self._seeds = [None if cfg.ik_seed is None
                        else _seed(cfg.name, cfg.ik_seed, len(arm.joints))
                        for cfg, arm in zip(self.scene.arms, self.arms, strict=True)]
         data = self.data  # MjData arrays are views of fixed buffers: bind them once
@@ -162,15 +178,49 @@ class MujocoPlant:
         self.data.ctrl[:] = 0.0
         orientation_error(np.eye(3), np.eye(3))  # solve_ik's (reset), compiled alike
 
+    def __repr__(self) -> str:
+        arms = ", ".join(f"{a.name} ({len(h.joints)} joints)"
+                         for a, h in zip(self.scene.arms, self.arms, strict=True))
+        state = f"t = {self._t:.3f} s" if self._ready else "not reset"
+        return (f"<MujocoPlant scene {self.scene.name!r}: arms {arms}; axes {self.axes!r}; "
+                f"{1.0 / self.model.opt.timestep:.0f} Hz physics; {state}>")
+
+    def _repr_png_(self) -> bytes | None:
+        """A 480x360 frame of the scene as it is now, for Jupyter; None (the text is shown)
+        when MuJoCo cannot make a GL context here (set ``MUJOCO_GL=egl`` or ``osmesa``)."""
+        try:
+            renderer = mujoco.Renderer(self.model, 360, 480)
+        except Exception:  # no GL context here (any of several errors): show __repr__
+            return None
+        try:
+            data = self.data
+            if not self._ready:  # the zero posture, kinematics only
+                data = mujoco.MjData(self.model)
+                mujoco.mj_forward(self.model, data)
+            renderer.update_scene(data, camera=self._snapshot_camera())
+            return _png(renderer.render())
+        finally:
+            renderer.close()
+
+    def _snapshot_camera(self) -> mujoco.MjvCamera:
+        """A free camera in front of the arms looking at their bases and homes."""
+        camera = mujoco.MjvCamera()
+        bases = np.array([arm.position for arm in self.scene.arms])
+        camera.lookat[:] = 0.5 * (bases.mean(axis=0) + self._home.mean(axis=0))
+        camera.distance = 2.0
+        camera.azimuth = 155.0
+        camera.elevation = -20.0
+        return camera
+
     # -- the Plant protocol -------------------------------------------------------------------
     def reset(self, position: ArrayLike, orientations: ArrayLike | None = None) -> Measurement:
         """Place the arms (by IK) with their tools at ``position`` (n_agents, n_dims), m, at rest.
 
         ``orientations`` (n_agents, 4), unit quaternions (qw, qx, qy, qz) in the world frame,
-        are the tool orientations to place and then hold (default: the scene's tool
-        orientation). Held objects are re-seated in the tools, the scene's person starts a new
-        epoch, and the physics settles for 0.25 s under the controller before time restarts
-        at 0.
+        are the tool orientations to place and then hold (default: each arm's
+        ``tool_rotation`` in the scene). Held objects are re-seated in the tools, the scene's
+        person starts a new epoch, and the physics settles for 0.25 s under the controller
+        before time restarts at 0.
         """
         rotations = self._target_rotations(orientations)
         targets = self._full_targets(self._check("position", position, rotations))
@@ -357,20 +407,24 @@ class MujocoPlant:
 
     # -- internals -----------------------------------------------------------------------------
     def _target_rotations(self, orientations: ArrayLike | None) -> NDArray[np.float64]:
-        """Rotation matrices (n_agents, 3, 3) of unit quaternions; the scene's if None."""
+        """Rotation matrices (n_agents, 3, 3) of unit quaternions; the arms' own if None."""
         if orientations is None:
-            return np.repeat(self.scene.rotation()[None], self.n_agents, axis=0)
+            return self.scene.rotations()
         quats = check_array("orientations", orientations, shape=(self.n_agents, 4))
         norms = np.linalg.norm(quats, axis=1)
         if np.any(np.abs(norms - 1.0) > _UNIT_TOLERANCE):
             arm = int(np.argmax(np.abs(norms - 1.0)))
             raise InvalidInputError(
-                f"orientations for arm {arm} must be a unit quaternion (qw, qx, qy, qz), got "
+                f"orientations for arm {self._arm_name(arm)} must be a unit quaternion (qw, qx, "
+                f"qy, qz), got "
                 f"norm {norms[arm]:.4g}")
         rotations = np.empty((self.n_agents, 9))
         for i, quat in enumerate(quats / norms[:, None]):
             mujoco.mju_quat2Mat(rotations[i], quat)
         return rotations.reshape(-1, 3, 3)
+
+    def _arm_name(self, index: int) -> str:
+        return repr(self.scene.arms[index].name)
 
     def _set_rotations(self, rotations: NDArray[np.float64]) -> None:
         self._rotations[:] = rotations  # in place: the control arguments hold this array
@@ -383,7 +437,9 @@ class MujocoPlant:
         if np.any(outside):
             arm, joint = (int(k) for k in np.argwhere(outside)[0])
             raise InvalidInputError(
-                f"joints for arm {arm} joint {joint} must be within its limits "
+                f"joints for arm {self._arm_name(arm)} joint "
+                f"{self.model.joint(int(self.arms[arm].joints[joint])).name!r} must be within its "
+                "limits "
                 f"[{self._joint_low[arm, joint]:.4g}, {self._joint_high[arm, joint]:.4g}] rad, "
                 f"got {q[arm, joint]:.4g}")
         return q
@@ -396,7 +452,7 @@ class MujocoPlant:
         if np.any(outside):
             arm = int(np.argmax(outside))
             raise InvalidInputError(
-                f"{name} for arm {arm} is outside the {self.scene.name} workspace "
+                f"{name} for arm {self._arm_name(arm)} is outside the {self.scene.name} workspace "
                 f"[{self._low.tolist()}, {self._high.tolist()}] m, got "
                 f"{np.round(full[arm], 4).tolist()}"
             )
@@ -410,7 +466,8 @@ class MujocoPlant:
         for i, distance in enumerate(distances):
             if distance > self._reach[i] - _REACH_MARGIN_M:
                 raise InvalidInputError(
-                    f"{name} for arm {i} is out of the arm's reach (wrist {distance:.3f} m from "
+                    f"{name} for arm {self._arm_name(i)} is out of the arm's reach (wrist "
+                    f"{distance:.3f} m from "
                     f"the shoulder, at most {self._reach[i] - _REACH_MARGIN_M:.2f} m), got "
                     f"{np.round(full[i], 4).tolist()}"
                 )
@@ -459,8 +516,12 @@ class MujocoPlant:
             offsets = np.array([self.model.site_pos[self.model.site(g.site).id]
                                 for g in grasps])
             adr = self.model.jnt_qposadr[self.model.body_jntadr[obj]]
-            self.data.qpos[adr:adr + 3] = points.mean(axis=0) - offsets.mean(axis=0)
-            self.data.qpos[adr + 3:adr + 7] = (1.0, 0.0, 0.0, 0.0)
+            quat = self.model.qpos0[adr + 3:adr + 7]  # the object keeps its scene orientation
+            rotation = np.empty(9)
+            mujoco.mju_quat2Mat(rotation, quat)
+            centre = rotation.reshape(3, 3) @ offsets.mean(axis=0)
+            self.data.qpos[adr:adr + 3] = points.mean(axis=0) - centre
+            self.data.qpos[adr + 3:adr + 7] = quat
         mujoco.mj_forward(self.model, self.data)
         for weld in self.scene.grips:
             self._set_weld_relpose(self.model.equality(weld).id)
@@ -496,6 +557,20 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
     return np.stack((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
                      a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
                      a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), axis=1)
+
+
+def _png(image: NDArray[np.uint8]) -> bytes:
+    """The PNG file of an RGB image (height, width, 3): one IDAT, no filtering."""
+    height, width, _ = image.shape
+    rows = b"".join(b"\x00" + image[y].tobytes() for y in range(height))
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return (struct.pack(">I", len(body)) + kind + body
+                + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(rows, 6)) + chunk(b"IEND", b""))
 
 
 def _seed(arm: str, seed: tuple[float, ...], n_joints: int) -> NDArray[np.float64]:
