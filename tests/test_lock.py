@@ -1,5 +1,6 @@
 """The project's .venv holds exactly the versions of its lock, and the locks are well formed."""
 
+import json
 import re
 import sys
 from importlib import metadata
@@ -42,13 +43,23 @@ def test_the_dev_lock_pins_everything_the_test_lock_pins_alike():
     assert {name: dev.get(name) for name in test} == test
 
 
+def _from_this_checkout(distribution: metadata.Distribution) -> bool:
+    """Installed editable from this checkout: comotion itself, or an example package the
+    tests install."""
+    if Path(str(distribution.locate_file(""))).resolve().is_relative_to(ROOT / "src"):
+        return True  # the source tree's own egg-info, found through the editable path
+    url = json.loads(distribution.read_text("direct_url.json") or "{}").get("url", "")
+    return (url.startswith("file://")
+            and Path(url.removeprefix("file://")).resolve().is_relative_to(ROOT))
+
+
 @pytest.mark.skipif(Path(sys.prefix).resolve() != (ROOT / ".venv").resolve(),
                     reason="not the project's .venv (make test-latest / test-lowest)")
 def test_the_venv_holds_the_locked_versions():
     installed = {canonicalize_name(d.metadata["Name"]): d.version
-                 for d in metadata.distributions()}
+                 for d in metadata.distributions() if not _from_this_checkout(d)}
     stamp = "dev.txt" if (ROOT / ".venv" / ".installed-dev").exists() else "test.txt"
     locked = pins(LOCKS / stamp)
     assert {name: installed.get(name) for name in locked} == locked
-    extra = set(installed) - set(locked) - {"comotion"}
+    extra = set(installed) - set(locked)
     assert not extra, f"installed but not in locks/{stamp}: {sorted(extra)}"
