@@ -13,8 +13,13 @@ BENCH_STAMP := $(VENV)/.installed-dev
 # The dev lock is a superset of the test lock: a venv set up for bench or lint also tests and demos.
 ENV_STAMP = $(if $(wildcard $(BENCH_STAMP)),$(BENCH_STAMP),$(STAMP))
 # Numba caches compiled kernels here, so JIT compilation happens once per machine (the
-# test-latest and test-lowest venvs keep caches of their own).
-export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
+# test-latest and test-lowest venvs keep caches of their own). Numba invalidates a cached
+# kernel when its own file changes, not when a layout constant it compiled in from another
+# file does (a stale kernel then indexes past its buffers): the folder is named by a digest
+# of every module that imports numba (tests/conftest.py computes the same one).
+KERNEL_DIGEST := $(shell grep -rlE '^(import|from) numba' --include='*.py' src/comotion \
+	| LC_ALL=C sort | xargs cat | sha256sum | cut -c1-16)
+export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache/$(KERNEL_DIGEST)
 export MPLBACKEND ?= Agg
 # Small dense problems on 2 shared cores: threaded BLAS oversubscribes and runs up to 100x slower.
 export OPENBLAS_NUM_THREADS ?= 1
@@ -66,14 +71,14 @@ test-latest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade --refresh -e ".[test,bench]"
 	.venv-latest/bin/comotion --version
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-latest .venv-latest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-latest/$(KERNEL_DIGEST) .venv-latest/bin/python -m pytest -n 2 -q
 
 test-lowest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-lowest
 	$(UV) pip install --quiet --python .venv-lowest/bin/python --resolution lowest-direct \
 		--reinstall -e ".[test]"
 	.venv-lowest/bin/comotion --version
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-lowest .venv-lowest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-lowest/$(KERNEL_DIGEST) .venv-lowest/bin/python -m pytest -n 2 -q
 
 lock: | $(UV)
 	$(LOCK) --upgrade --extra test -o locks/test.txt

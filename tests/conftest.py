@@ -6,7 +6,22 @@ from pathlib import Path
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads; see the Makefile
 os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(__file__).resolve().parents[1] / ".numba-cache"))
+
+
+def _kernel_digest(root: Path) -> str:
+    """The digest naming the numba cache folder (as the Makefile's KERNEL_DIGEST): numba does
+    not notice a layout constant changed in another module than the cached kernel's."""
+    import hashlib
+    import re
+
+    pattern = re.compile(rb"^(import|from) numba", re.M)
+    files = sorted(str(p.relative_to(root)) for p in (root / "src" / "comotion").rglob("*.py")
+                   if pattern.search(p.read_bytes()))
+    return hashlib.sha256(b"".join((root / f).read_bytes() for f in files)).hexdigest()[:16]
+
+
+_ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("NUMBA_CACHE_DIR", str(_ROOT / ".numba-cache" / _kernel_digest(_ROOT)))
 
 
 def pytest_terminal_summary(terminalreporter) -> None:
