@@ -12,6 +12,7 @@ import socket
 
 import pytest
 
+from comotion import InvalidInputError
 from comotion.robot import RobotServer, UdpPlant
 from comotion.sim.ideal import IdealPlant
 
@@ -49,3 +50,17 @@ def test_servers_bound_to_port_0_get_distinct_ports() -> None:
         for server in servers:
             server.stop()
     assert len(set(ports)) == len(ports)
+
+
+@pytest.mark.parametrize("trouble", ["port in use", "unknown version"])
+def test_a_server_that_cannot_start_leaves_an_existing_recording_alone(tmp_path, trouble):
+    recording = tmp_path / "session.mcap"
+    recording.write_bytes(b"an earlier session")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as holder:
+        holder.bind(("127.0.0.1", 0))
+        port = holder.getsockname()[1] if trouble == "port in use" else 0
+        versions = (9,) if trouble == "unknown version" else (1, 2)
+        with pytest.raises((OSError, InvalidInputError)):
+            RobotServer(IdealPlant(1, 1), mode="lockstep", workspace=None, port=port,
+                        versions=versions, record=recording)
+    assert recording.read_bytes() == b"an earlier session"

@@ -221,8 +221,6 @@ class RobotServer:
         self.session_timeout_s = check_positive("session_timeout_s", session_timeout_s)
         self.peer_budget = check_positive("peer_budget", peer_budget)
         self.reset_tolerance_m = check_positive("reset_tolerance_m", reset_tolerance_m)
-        self.recorder = (record if isinstance(record, SessionRecorder) or record is None
-                         else SessionRecorder(record, dt=plant.dt))
         if (not isinstance(versions, tuple) or not versions
                 or any(v not in SUPPORTED_VERSIONS for v in versions)):
             raise InvalidInputError(
@@ -242,6 +240,13 @@ class RobotServer:
         self._host = host
         self._socket = _bind(host, port)
         self._port = self._socket.getsockname()[1]
+        # last: a server that cannot start must not replace an existing recording
+        try:
+            self.recorder = (record if isinstance(record, SessionRecorder) or record is None
+                             else SessionRecorder(record, dt=plant.dt))
+        except BaseException:
+            self._socket.close()
+            raise
         self._session_socket: socket.socket | None = None
         self._session_port = 0
         self._stop = threading.Event()
