@@ -15,8 +15,14 @@ atomic (a crash leaves the previous file intact), and a load raises
 size of every entry are checked before anything is allocated (at most :data:`MAX_DEPTH` levels
 of nesting, :data:`MAX_ARRAY_ELEMENTS` elements per array, :data:`MAX_FILE_BYTES` per file).
 
+A checksum detects damage, not deliberate edits: whoever edits a file can recompute it. A robot
+that must run only skills its operator released signs them with its key: ``save_skill(...,
+key=)`` or :func:`sign_skill` add an HMAC-SHA256 signature, and ``load_skill(..., key=)``
+refuses an unsigned file, a file signed with another key and any edit (see :func:`sign_skill`
+for exactly what is signed). Loaded without a key, a signed file loads like any other.
+
 Files of format version 1 (which recorded private class paths and ``get_params`` content) keep
-loading.
+loading; they cannot be signed.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from __future__ import annotations
 import base64
 import binascii
 import hashlib
+import hmac
 import importlib
 import json
 import os
@@ -43,9 +50,13 @@ __all__ = [
     "MAX_ARRAY_ELEMENTS",
     "MAX_DEPTH",
     "MAX_FILE_BYTES",
+    "MIN_KEY_BYTES",
+    "SIGNATURE_ALGORITHM",
+    "key_id",
     "load_metadata",
     "load_skill",
     "save_skill",
+    "sign_skill",
 ]
 
 FORMAT = "comotion-skill"
@@ -54,6 +65,13 @@ READABLE_VERSIONS = (1, 2)
 MAX_FILE_BYTES = 256 * 2**20
 MAX_ARRAY_ELEMENTS = 10_000_000
 MAX_DEPTH = 48
+MIN_KEY_BYTES = 16
+SIGNATURE_ALGORITHM = "HMAC-SHA256"
+# Prefixed to the signed bytes so that a skill signature is never a valid MAC of anything else
+# the same key authenticates (the robot loop's datagrams).
+_SIGNATURE_CONTEXT = b"comotion-skill signature\n"
+_SIGNATURE_KEYS = frozenset({"alg", "key_id", "mac"})
+_HEX = re.compile(r"[0-9a-f]*")
 _MAX_NDIM = 8
 _DTYPES = frozenset({"<f8", "<i8", "|b1"})
 _PUBLIC_MODULE = re.compile(r"comotion(\.[a-z][a-z0-9]*)*")
@@ -83,7 +101,8 @@ def _migrate_v1(class_name: str, data: dict[str, Any]) -> dict[str, Any]:
 
 # -- saving --------------------------------------------------------------------------------
 def save_skill(
-    path: str | os.PathLike[str], skill: Any, *, metadata: Mapping[str, Any] | None = None
+    path: str | os.PathLike[str], skill: Any, *, metadata: Mapping[str, Any] | None = None,
+    key: bytes | None = None,
 ) -> Path:
     """Save ``skill`` (a comotion object or a mapping of names to them) to ``path`` atomically.
 
@@ -96,12 +115,17 @@ def save_skill(
         objects (a DMP together with its learned coupling term).
     metadata : mapping, optional
         JSON types (and arrays) stored beside the skill, read by :func:`load_metadata`.
+    key : bytes, optional
+        The robot's key (at least :data:`MIN_KEY_BYTES` bytes, e.g. from
+        :func:`comotion.robot.read_key`): the file is signed with it, as by :func:`sign_skill`.
 
     Returns
     -------
     Path
         The path written.
     """
+    if key is not None:
+        key = _check_key(key)
     if isinstance(skill, Mapping):
         if not skill:
             raise InvalidInputError("skill must not be an empty mapping")
@@ -117,7 +141,86 @@ def save_skill(
         "content": content,
     }
     document["checksum"] = _checksum(document, "content")
+    if key is not None:
+        document["signature"] = _signature(document, key)
     return atomic_write_text(path, json.dumps(document, indent=1))
+
+
+def sign_skill(path: str | os.PathLike[str], key: bytes, *,
+               out: str | os.PathLike[str] | None = None) -> Path:
+    """Sign the skill file at ``path`` with ``key``: in place, or written to ``out``.
+
+    The file is read and checked as by :func:`load_skill` (checksum, structure, every object's
+    state) and written back atomically with the same content, keeping the permissions of the
+    file it replaces, plus ``"signature": {"alg": "HMAC-SHA256", "key_id": ..., "mac": ...}``
+    (a signature already there is replaced).
+
+    What is signed: ``mac`` is the hex HMAC-SHA256 under ``key`` of the bytes
+    ``b"comotion-skill signature\\n"`` followed by the same canonical bytes the checksum is
+    the SHA-256 of: the UTF-8 JSON of ``{"content": ..., "metadata": ..., "version": 2}`` with
+    sorted keys and no whitespace. So the signature covers the format version, the metadata and
+    the whole content, including the public class path of every object in it
+    (``"__object__": "comotion.dmp:DMP"``) and every state value; it does not cover the
+    ``checksum`` (derived from the same bytes), the ``format`` name (any other value is not a
+    skill file) or the JSON layout. A signature moved to another file, or kept under an edited
+    and re-checksummed content, does not match. ``key_id`` (:func:`key_id`) names the key
+    in the messages of a mismatch.
+
+    Parameters
+    ----------
+    path : path-like
+        A skill file of format version 2.
+    key : bytes
+        The robot's key, at least :data:`MIN_KEY_BYTES` bytes.
+    out : path-like, optional
+        Where to write the signed file (default: ``path`` itself).
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Raises
+    ------
+    FileFormatError
+        If the file does not load, or is of format version 1 (load it and save it again).
+    """
+    key = _check_key(key)
+    path = Path(path)
+    document = _read_document(path, None)
+    if document["version"] != FORMAT_VERSION:
+        raise FileFormatError(
+            f"skill file {path} has format version {document['version']}; only version"
+            f" {FORMAT_VERSION} files can be signed (load it and save it again)")
+    reader = _Reader(path, document["version"])
+    reader.decode(document["metadata"], "metadata")
+    reader.decode(document["content"], "content")
+    document["signature"] = _signature(document, key)
+    return atomic_write_text(path if out is None else out, json.dumps(document, indent=1))
+
+
+def key_id(key: bytes) -> str:
+    """The first 8 hex digits of the SHA-256 of ``key``: names a key without revealing it."""
+    return hashlib.sha256(_check_key(key)).hexdigest()[:8]
+
+
+def _check_key(key: Any) -> bytes:
+    if not isinstance(key, bytes):
+        raise InvalidInputError(
+            f"key must be bytes (see comotion.robot.read_key), got {type(key).__name__}")
+    if len(key) < MIN_KEY_BYTES:
+        raise InvalidInputError(
+            f"key holds {len(key)} bytes, a signing key needs at least {MIN_KEY_BYTES}")
+    return key
+
+
+def _mac(document: Mapping[str, Any], key: bytes) -> str:
+    message = _SIGNATURE_CONTEXT + _canonical(document, "content")
+    return hmac.new(key, message, hashlib.sha256).hexdigest()
+
+
+def _signature(document: Mapping[str, Any], key: bytes) -> dict[str, str]:
+    return {"alg": SIGNATURE_ALGORITHM, "key_id": key_id(key), "mac": _mac(document, key)}
 
 
 def _encode(value: Any) -> Any:
@@ -171,40 +274,58 @@ def _public_path(cls: type) -> str:
         f" {cls.__name__}")
 
 
-def _checksum(document: Mapping[str, Any], content_key: str) -> str:
+def _canonical(document: Mapping[str, Any], content_key: str) -> bytes:
+    """What the checksum and the signature cover: the version (from format 2 on), the metadata
+    and the content, as compact JSON with sorted keys."""
     keys = ("metadata", content_key) if content_key == "skill" else (
         "version", "metadata", content_key)
     canonical = json.dumps({k: document[k] for k in keys}, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+    return canonical.encode("utf-8")
+
+
+def _checksum(document: Mapping[str, Any], content_key: str) -> str:
+    return hashlib.sha256(_canonical(document, content_key)).hexdigest()
 
 
 # -- loading -------------------------------------------------------------------------------
-def load_skill(path: str | os.PathLike[str]) -> Any:
+def load_skill(path: str | os.PathLike[str], *, key: bytes | None = None) -> Any:
     """Load what :func:`save_skill` wrote (format version 1 or 2).
+
+    Parameters
+    ----------
+    path : path-like
+        The skill file.
+    key : bytes, optional
+        The robot's key: the file must then carry a signature made with it that matches its
+        content (see :func:`sign_skill`). Without a key a signed file loads like an unsigned
+        one (its checksum and the form of its signature are still checked).
 
     Raises
     ------
     FileFormatError
         On any problem (missing, unreadable, corrupt, unknown version, bad structure or
-        state), with a one-line message naming the file and the offending field.
+        state; under a key, not signed or a signature that does not match), with a one-line
+        message naming the file and the offending field.
     """
+    key = None if key is None else _check_key(key)
     path = Path(path)
-    document = _read_document(path)
+    document = _read_document(path, key)
     reader = _Reader(path, document["version"])
     return reader.decode(document[reader.content_key], reader.content_key)
 
 
-def load_metadata(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The metadata stored with a skill file (raises :class:`FileFormatError` as load_skill)."""
+def load_metadata(path: str | os.PathLike[str], *, key: bytes | None = None) -> dict[str, Any]:
+    """The metadata stored with a skill file (``key`` and errors as :func:`load_skill`)."""
+    key = None if key is None else _check_key(key)
     path = Path(path)
-    document = _read_document(path)
+    document = _read_document(path, key)
     metadata = _Reader(path, document["version"]).decode(document["metadata"], "metadata")
     if not isinstance(metadata, dict):
         raise FileFormatError(f"skill file {path} is corrupt (metadata is not a mapping)")
     return metadata
 
 
-def _read_document(path: Path) -> dict[str, Any]:
+def _read_document(path: Path, key: bytes | None) -> dict[str, Any]:
     try:
         if path.stat().st_size > MAX_FILE_BYTES:
             raise FileFormatError(f"skill file {path} is larger than {MAX_FILE_BYTES} bytes")
@@ -234,7 +355,43 @@ def _read_document(path: Path) -> dict[str, Any]:
     _check_depth(path, document)
     if document["checksum"] != _checksum(document, content_key):
         raise FileFormatError(f"skill file {path} is corrupt (checksum mismatch)")
+    _check_signature(path, document, key)
     return document
+
+
+def _check_signature(path: Path, document: dict[str, Any], key: bytes | None) -> None:
+    """The signature's form whenever there is one; under a key, that it is there and matches."""
+    signature = document.get("signature")
+    if "signature" in document:
+        _check_signature_form(path, document["version"], signature)
+    if key is None:
+        return
+    if signature is None:
+        raise FileFormatError(
+            f"skill file {path} is not signed; sign it with `comotion skill sign`")
+    own = key_id(key)
+    matches = hmac.compare_digest(signature["mac"], _mac(document, key))
+    if not matches or signature["key_id"] != own:
+        raise FileFormatError(
+            f"skill file {path}: the signature does not match (edited, or signed with another"
+            f" key: key id {signature['key_id']}, this key's id {own})")
+
+
+def _check_signature_form(path: Path, version: int, signature: Any) -> None:
+    def corrupt(problem: str) -> FileFormatError:
+        return FileFormatError(f"skill file {path} is corrupt (signature: {problem})")
+
+    if version != FORMAT_VERSION:
+        raise corrupt(f"a version-{version} file cannot be signed")
+    if not isinstance(signature, dict) or set(signature) != _SIGNATURE_KEYS:
+        keys = sorted(signature) if isinstance(signature, dict) else signature
+        raise corrupt(f"{_short(keys)}, expected keys {sorted(_SIGNATURE_KEYS)}")
+    if signature["alg"] != SIGNATURE_ALGORITHM:
+        raise corrupt(f"algorithm {_short(signature['alg'])}, expected {SIGNATURE_ALGORITHM!r}")
+    for name, digits in (("key_id", 8), ("mac", 64)):
+        value = signature[name]
+        if not isinstance(value, str) or len(value) != digits or not _HEX.fullmatch(value):
+            raise corrupt(f"{name} {_short(value)} is not {digits} lower-case hex digits")
 
 
 def _check_depth(path: Path, document: Any) -> None:

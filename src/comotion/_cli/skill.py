@@ -1,5 +1,6 @@
 """``comotion skill``: imitate a demonstration file, couple two skills, show a skill, roll it
-out to CSV or MCAP, run it in a MuJoCo scene through the robot loop."""
+out to CSV or MCAP, sign it with the robot's key, run it in a MuJoCo scene through the robot
+loop."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from ..validation import check_positive
 from ._common import new_group, print_json
 
 app = new_group("Skills from demonstrations: imitate (CSV, NPZ, ROS bags), couple, show, roll out,"
-                " run in a scene.")
+                " sign, run in a scene.")
 
 _SCALING = typer.Option(
     "--scaling", help="How --start/--goal move the skill: shape (the forcing term scaled per DOF,"
@@ -269,6 +270,25 @@ def rollout(
     typer.echo(f"wrote {out}: {len(T)} samples over {T[-1]:.6g} s ({kind})")
 
 
+@app.command()
+def sign(
+    skill: Annotated[Path, typer.Argument(help="Skill file (JSON, format 2) to sign.")],
+    key_file: Annotated[Path, typer.Option(
+        "--key-file", help="File holding the robot's key (a regular file, chmod 600, at least"
+        " 16 bytes; the robot loop's --key-file).")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Write the signed file here (default: sign SKILL in place).")] = None,
+) -> None:
+    """Sign a skill file with the robot's key (HMAC-SHA256 over its version, metadata and
+    content), so that `skill run --key-file` and load_skill(key=) accept it and refuse edits."""
+    from ..io import key_id, sign_skill
+    from ..robot import read_key
+
+    key = read_key(key_file)
+    written = sign_skill(skill, key, out=out)
+    typer.echo(f"signed {written} with key id {key_id(key)}")
+
+
 @app.command("run")
 def run_(
     skill: Annotated[Path, typer.Argument(
@@ -294,18 +314,23 @@ def run_(
     package_path: Annotated[list[Path] | None, typer.Option(
         "--package-path", help="Folder that package:// URIs of a scene file are resolved "
         "against (repeatable).")] = None,
+    key_file: Annotated[Path | None, typer.Option(
+        "--key-file", help="File holding the robot's key: run the skill only if it is signed"
+        " with it (`comotion skill sign`); the loop's datagrams are authenticated with it"
+        " too.")] = None,
 ) -> None:
     """Run a skill in a MuJoCo scene through the UDP robot loop; write the run and its media."""
     from .._fileio import atomic_write_bytes
     from ..data import epochs_run, write_run_csv, write_run_mcap
     from ..io import load_skill
     from ..render import NO_GL_MESSAGE, gl_available, render_epochs
-    from ..robot import run_skill
+    from ..robot import read_key, run_skill
     from ..sim.mujoco import MujocoPlant
 
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out must be a folder, {out} is a file")
-    loaded = load_skill(skill)
+    key = None if key_file is None else read_key(key_file)
+    loaded = load_skill(skill, key=key)
 
     def report(summary: Any) -> None:
         typer.echo(f"epoch {summary.epoch}/{epochs}: tracking error "
@@ -319,7 +344,7 @@ def run_(
                        on_epoch=report, start=_optional_floats("--start", start),
                        goal=_optional_floats("--goal", goal),
                        frame=_optional_floats("--frame", frame), scaling=scaling,
-                       max_tracking_error=max_tracking_error)
+                       max_tracking_error=max_tracking_error, key=key)
     out.mkdir(parents=True, exist_ok=True)
     ilc = epochs_run(result.records) if result.records else {}
     written = [write_run_mcap(out / "run.mcap", {**result.loop, **ilc}),

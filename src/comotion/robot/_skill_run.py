@@ -8,7 +8,8 @@ followed by the first arm (the others hold their home positions) and repeated ea
 version 2 for a :class:`~comotion.coupling.CooperativePoseDMP`) and learns the coupling term
 from every epoch. A DMP or CartesianDMP can first be moved into the scene's workspace: into
 another frame (:func:`comotion.dmp.transform`) and to a new start and goal
-(:func:`comotion.dmp.retarget`).
+(:func:`comotion.dmp.retarget`). With a key, the loop's datagrams are authenticated
+(HMAC-SHA256) like those of a server on the network.
 """
 
 from __future__ import annotations
@@ -191,6 +192,7 @@ def run_skill(
     frame: ArrayLike | None = None,
     scaling: str = "shape",
     max_tracking_error: float = MAX_TRACKING_ERROR,
+    key: bytes | None = None,
 ) -> SkillRun:
     """Run ``skill`` for ``epochs`` epochs in ``scene`` through the UDP robot loop (lockstep).
 
@@ -222,6 +224,11 @@ def run_skill(
     max_tracking_error : float, default=MAX_TRACKING_ERROR (0.01 m)
         Bound on each epoch's RMS tracking error, m; :attr:`EpochSummary.tracking_exceeded`
         says when an epoch is above it (``comotion skill run`` warns).
+    key : bytes, optional
+        A shared key (:func:`read_key`) for the in-process server and its client: every
+        datagram of the loop is then HMAC-SHA256 authenticated, so no other process on the
+        machine can inject into it. ``comotion skill run --key-file`` passes the key the skill
+        file's signature was checked with (:func:`comotion.io.load_skill` with ``key=``).
 
     Returns
     -------
@@ -261,10 +268,10 @@ def run_skill(
     else:
         planned = skill_commands(plant, dmp, dmp.execution_time_)
     recorder = SessionRecorder(None, dt=plant.dt, axes=plant.axes)
-    server = RobotServer(plant, mode="lockstep", record=recorder).start()
+    server = RobotServer(plant, mode="lockstep", key=key, record=recorder).start()
     client = UdpPlant(server.address[1], n_agents=plant.n_agents, n_dims=plant.n_dims,
                       dt=plant.dt, mode="lockstep", state_timeout_s=2.0,
-                      version=2 if poses else 1)
+                      version=2 if poses else 1, key=key)
     driven: Any = PosePlant(client) if poses else client
     summaries, commands, records = [], [], []
     try:
