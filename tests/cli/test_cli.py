@@ -80,6 +80,6 @@ def test_top_level_help_shows_whole_command_descriptions(capsys):
     commands = " ".join(commands.split())
     assert "Run experiments, write DIR/<id>/metrics.json, figures and DIR/report.html." in commands
     assert ("Skills from demonstrations: imitate (CSV, NPZ, ROS bags), couple, show, roll out,"
-            " run in a scene.") in commands
+            " sign, run in a scene.") in commands
     assert main(["skill", "--help"]) == 0
     assert "..." not in capsys.readouterr().out.split("Commands:")[1]
