@@ -339,3 +339,34 @@ def test_skill_run_with_a_key_runs_a_signed_skill_over_a_keyed_loop(capsys, tmp_
     assert status == 0, err
     assert out.splitlines()[0].startswith("epoch 1/1: tracking error ")
     assert (tmp_path / "run" / "run.csv").exists()
+
+
+@pytest.mark.network
+def test_run_skill_with_a_key_authenticates_its_loop(tmp_path, monkeypatch):
+    import socket
+
+    import comotion.robot._skill_run as skill_run
+    from comotion.robot import PacketType, encode, run_skill
+
+    servers = []
+
+    class Watched(skill_run.RobotServer):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            servers.append(self)
+
+    monkeypatch.setattr(skill_run, "RobotServer", Watched)
+    _, key = _key_file(tmp_path)
+    dmp = load_skill(sign_skill(_descent_skill(tmp_path / "down.json"), key), key=key)
+
+    def inject(summary):  # another process's unkeyed RESET, between the epochs
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as peer:
+            peer.sendto(encode(PacketType.RESET, 1, 0.0, 1, 1, np.array([0.9])),
+                        servers[-1].address)
+
+    keyed = run_skill(dmp, "table-contact", epochs=2, key=key, on_epoch=inject)
+    assert keyed.server_stats.get("bad_tag", 0) >= 1 and keyed.server_stats["resets"] == 2
+    plain = run_skill(dmp, "table-contact", epochs=2)
+    assert plain.server_stats.get("bad_tag", 0) == 0
+    assert [e.tracking_error_m for e in keyed.epochs] == [e.tracking_error_m
+                                                          for e in plain.epochs]
