@@ -36,7 +36,8 @@ def pytest_terminal_summary(terminalreporter) -> None:
     recorded = json.loads((here / "data" / "measured_quick.json").read_text())["environment"]
     changed = environment_differences(recorded)
     terminalreporter.write_line(
-        "recorded quick values: " + ("compared exactly (the environment they were recorded in)"
+        "recorded quick values: " + ("compared to rounding, rel 1e-9 (the environment they "
+                                     "were recorded in)"
                                      if not changed else
                                      f"compared within tolerances, the environment differs: "
                                      f"{changed}"))

@@ -1,4 +1,4 @@
-"""Numbers that used to come out wrong without a word (issue 11 items 7 and 8).
+"""Numbers that used to come out wrong without a word: overflow, divergence, NaN.
 
 Each test failed before the fix: a DMP at a coarse control period diverged (5.4e4 m for a
 0.3 m goal), and G-fig7's ILC at L = 3 or 6 reported "stable" and grew to 494 m / 5.6e19 m.

@@ -125,8 +125,30 @@ def test_pending_periods_are_bounded_while_the_writer_is_slow(tmp_path, monkeypa
         sizes.append(len(recorder._rows))
     recorder.write()
     assert max(sizes) <= 4
-    assert recorder.n_periods == 40
-    assert len(_scan(tmp_path / "slow.mcap")["/robot/command/agent1"]) == 40
+    assert recorder.n_periods + recorder.dropped == 40
+    assert len(_scan(tmp_path / "slow.mcap")["/robot/command/agent1"]) == recorder.n_periods
+
+
+def test_a_stalled_writer_drops_and_counts_periods_instead_of_stalling_the_loop(tmp_path,
+                                                                                 monkeypatch):
+    import threading
+
+    from comotion.data import McapRunWriter
+
+    original, release = McapRunWriter.write, threading.Event()
+
+    def stalled(self, run):
+        release.wait(30.0)
+        original(self, run)
+
+    monkeypatch.setattr(McapRunWriter, "write", stalled)
+    recorder = SessionRecorder(tmp_path / "stalled.mcap", dt=0.005, flush_s=0.01, max_pending=4)
+    for k in range(40):  # returns although the writer does not move
+        recorder.period(np.array([[0.9]]), np.array([[0.9]]), _measurement(k), 0)
+    assert recorder.dropped >= 40 - 2 * 4
+    release.set()
+    recorder.write()
+    assert recorder.n_periods + recorder.dropped == 40
 
 
 _KILLED_WRITER = """

@@ -1,4 +1,4 @@
-"""Issue 11.1: every stop the server makes on its own brakes within the acceleration limit.
+"""Every stop the server makes on its own brakes within the acceleration limit.
 
 A client streams a target moving at 0.5 m/s to a real-time server on 127.0.0.1; then the stream
 stops (watchdog), a command is refused (outside the workspace), or the server shuts down. The

@@ -1,4 +1,4 @@
-"""Issue 11.6: junk from another process on the host does not starve the session's owner.
+"""Junk from another process on the host does not starve the session's owner.
 
 A second process floods the server's port on 127.0.0.1 (at 60k datagrams/s, and as fast as it
 can) while a 200 Hz real-time client streams: the owner keeps its session, the watchdog never

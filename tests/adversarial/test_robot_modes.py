@@ -1,4 +1,4 @@
-"""Issue 11.5: one name for the pacing choice (``mode``), said in the handshake; a mismatch is
+"""One name for the pacing choice (``mode``), said in the handshake; a mismatch is
 refused with one line; ``comotion sim serve`` stops cleanly on SIGTERM as on Ctrl-C."""
 
 from __future__ import annotations

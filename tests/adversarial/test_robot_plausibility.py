@@ -1,4 +1,4 @@
-"""Issue 11.4: one implausible packet cannot lock a session.
+"""One implausible packet cannot lock a session.
 
 A command stamped 1000 s ahead used to become the baseline delay (every later command stale);
 one with sequence number 2^32 - 1 used to become the last sequence (every later one out of

@@ -1,4 +1,4 @@
-"""Issue 11.2: the filtered target never leaves the workspace; it brakes in time for a wall.
+"""The filtered target never leaves the workspace; it brakes in time for a wall.
 
 A target moving at 0.4 m/s that stops exactly at the wall y = 0.3 m of the table-contact scene
 used to be overshot by 3 mm (the plant refused it, the server counted internal errors).

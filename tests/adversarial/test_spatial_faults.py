@@ -1,4 +1,4 @@
-"""Spatial faults (issue 11 items 9-12 and 16): each failed before its fix. Bounded, local."""
+"""Spatial faults: bad mixtures, memories and plans that once came out wrong. Bounded, local."""
 
 import gzip
 import json

@@ -1,4 +1,4 @@
-"""The named cases of issue 11 item 16: overflow, memory bound, PDDL errors, malformed metrics."""
+"""One-line errors for overflow, the memory bound, PDDL errors and malformed metrics."""
 
 from __future__ import annotations
 

@@ -3,8 +3,9 @@
 The file records, beside the measured values and each check's verdict, the environment they
 were measured in: the versions of Python and of the libraries whose releases move floats
 (:data:`comotion.RESULT_DEPENDENCIES`) and the processor that Numba compiles for and NumPy
-dispatches its SIMD kernels by. In that environment the comparison is exact (a refactoring
-guard: a refactoring must not change a measured value). In any other environment:
+dispatches its SIMD kernels by. In that environment values are compared to rounding (relative
+1e-9, absolute 1e-12: a refactoring guard, since a refactoring must not change a measured
+value beyond the order in which it adds floats). In any other environment:
 
 - every check must keep its recorded verdict, so physics that goes wrong still fails;
 - a float may move in its last digits, and an experiment's iterations can grow that by a few

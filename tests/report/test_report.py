@@ -21,7 +21,7 @@ def _section(page, experiment_id):
 
 
 def test_section_from_an_earlier_run_is_flagged_with_its_date(tmp_path):
-    """Issue 11 item 17: `reproduce K-stab --out rc` over a folder holding an older G-fig7."""
+    """`reproduce K-stab --out rc` over a folder holding an older G-fig7."""
     write_metrics(tmp_path, "G-fig7", started=NOW - 2 * HOUR)
     write_metrics(tmp_path, "K-stab", started=NOW)
     page = write_report(tmp_path).read_text()

@@ -162,3 +162,24 @@ def test_a_broken_package_is_listed_with_its_reason_and_refused_by_run(monkeypat
     assert capsys.readouterr().err.strip() == (
         "comotion: error: task 'broken' (no_such_module:TASK) cannot be loaded:"
         " ModuleNotFoundError: No module named 'no_such_module'")
+
+
+def test_a_name_registered_twice_is_refused_naming_both(monkeypatch):
+    _fake_entry_points(monkeypatch, ("kitchen", "elsewhere.kitchen:TASK"))
+    with pytest.raises(InvalidInputError) as error:
+        load_task("kitchen")
+    assert str(error.value) == (
+        "task 'kitchen' is registered by several packages (comotion.tasks.kitchen:TASK, "
+        "elsewhere.kitchen:TASK); uninstall all but one")
+
+
+def test_a_task_whose_declarations_fail_is_one_error(monkeypatch):
+    from comotion.tasks.kitchen import TASK
+
+    def broken():
+        raise KeyError("domain")
+
+    monkeypatch.setattr(type(TASK), "domain", lambda self: broken())
+    with pytest.raises(InvalidInputError, match=r"^task 'kitchen' \(comotion\.tasks\.kitchen:"
+                                                r"TASK\) is malformed: KeyError: 'domain'$"):
+        load_task("kitchen")

@@ -10,8 +10,8 @@ Units: time is the DMPs' own unit. The K paper's gains (alpha = 0.75, a = 0.98, 
 per sample, so its experiments use ``dt = 1`` and time in samples (a 5 s trial at 200 Hz is
 T = 1000); lengths are in cm, masses 1, forces in the paper's N (k in N/cm).
 
-Two corrections of the seed text (both named in the issue notes): the vision signal rises as an
-obstacle comes closer, ``A_V = 1 - delta / Theta_V`` inside the visual field (the text's
+Two corrections of the seed text (readings R2 and R3, docs/papers.md): the vision signal rises as
+an obstacle comes closer, ``A_V = 1 - delta / Theta_V`` inside the visual field (the text's
 ``delta / Theta_V`` would jump to full strength at the field's edge and weaken on approach,
 against "gradually rising vision signal"), and Theta_D is a dead zone: D is non-zero only where
 ``|y_a - y_p| > Theta_D`` ("to compensate for tracking errors"; with ``<`` no large

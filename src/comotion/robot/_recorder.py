@@ -9,8 +9,9 @@ keeps its pace). A writer thread of its own turns the pending periods into messa
 ``flush_s`` (0.5 s): a crash (``kill -9``, power loss) loses at most the last second, and the
 file up to it reads back with a scan of its records (``mcap.reader.NonSeekingReader``, Foxglove's
 ``mcap recover``). :meth:`write`, when the server stops, writes the rest, the index and the
-summary. Memory stays bounded: :meth:`period` waits while ``max_pending`` periods are not yet
-written (the writer is slower than the loop only on a stalled disk).
+summary. Memory stays bounded: :meth:`period` waits at most ``flush_s`` while ``max_pending``
+periods are not yet written, and then drops the period and counts it (``dropped``, with one
+warning in the log), so a stalled disk never stalls the control loop.
 
 The file is written in place: created (an existing one replaced) with the recorder, before the
 session, and removed again if no period was recorded. A file that cannot be written (full
@@ -89,6 +90,7 @@ class SessionRecorder:
         self.max_pending = check_int("max_pending", max_pending, minimum=1)
         self.axes = axes
         self.error: Exception | None = None
+        self.dropped = 0  # periods not recorded because the writer fell max_pending behind
         self._lock = threading.Condition()
         self._sessions = 0
         self._n_periods = 0
@@ -123,8 +125,15 @@ class SessionRecorder:
                     return
                 if self._thread is None:
                     self._start()
-                while len(self._rows) >= self.max_pending and self.error is None:
-                    self._lock.wait(self.flush_s)
+                if len(self._rows) >= self.max_pending and self.error is None:
+                    self._lock.wait(self.flush_s)  # bounded: the control loop must go on
+                if len(self._rows) >= self.max_pending:
+                    self.dropped += 1
+                    if self.dropped == 1:
+                        log.warning("recording %s: the writer is %d periods behind (a stalled "
+                                    "disk?); periods are dropped and counted until it catches "
+                                    "up", self.path, self.max_pending)
+                    return
             self._rows.append(row + (self._n_periods,))
             self._n_periods += 1
 

@@ -736,8 +736,8 @@ class RobotServer:
             return
         self._send_error(self._peer, ErrorCode.SESSION_ENDED, max(self._last_seq, 0),
                          f"session ended: {reason}")
-        if len(self._ended) >= _MAX_PEERS:
-            self._ended.clear()
+        if len(self._ended) >= _MAX_PEERS or len(self._ended_keys) >= _MAX_PEERS:
+            self._ended.clear()  # one address opening many sessions must not grow them either
             self._ended_keys.clear()
         self._ended[self._peer] = reason
         if self._keys is not None:

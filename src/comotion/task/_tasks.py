@@ -12,6 +12,7 @@ package it comes from. Nothing here imports a task: :func:`load_task` loads the 
 
 from __future__ import annotations
 
+import math
 import re
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping, Sequence
@@ -20,7 +21,7 @@ from importlib import metadata
 from types import MappingProxyType
 from typing import Any
 
-from .._errors import InvalidInputError, UnknownNameError
+from .._errors import ComotionError, InvalidInputError, UnknownNameError
 from ..spatial import Ontology
 from ._domain import Fact, TaskDomain
 from ._executive import EpisodeResult
@@ -192,14 +193,19 @@ def load_task(name: str) -> Task:
     key = name.strip().lower() if isinstance(name, str) else name
     if key not in points:
         raise UnknownNameError(f"task must be one of {', '.join(points)}, got {name!r}")
+    values = sorted({p.value for p in metadata.entry_points(group=ENTRY_POINT_GROUP)
+                     if p.name == key})
+    if len(values) > 1:
+        raise InvalidInputError(f"task {key!r} is registered by several packages "
+                                f"({', '.join(values)}); uninstall all but one")
     point = points[key]
     try:
         loaded = point.load()
+        task = loaded() if isinstance(loaded, type) and issubclass(loaded, Task) else loaded
     except Exception as error:  # an installed package's import may fail in any way
         raise InvalidInputError(
             f"task {key!r} ({point.value}) cannot be loaded:"
             f" {type(error).__name__}: {error}") from None
-    task = loaded() if isinstance(loaded, type) and issubclass(loaded, Task) else loaded
     if not isinstance(task, Task):
         raise InvalidInputError(
             f"task {key!r} ({point.value}) must be a comotion.task.Task,"
@@ -208,7 +214,13 @@ def load_task(name: str) -> Task:
         raise InvalidInputError(
             f"task {key!r} ({point.value}) calls itself {task.name!r}; the entry point's"
             " name and the task's must be the same")
-    return task.check()
+    try:
+        return task.check()
+    except ComotionError:
+        raise
+    except Exception as error:  # a task package's own declarations may fail in any way
+        raise InvalidInputError(f"task {key!r} ({point.value}) is malformed: "
+                                f"{type(error).__name__}: {error}") from None
 
 
 def _parse_option(key: str, text: str, default: Any) -> Any:
@@ -221,7 +233,10 @@ def _parse_option(key: str, text: str, default: Any) -> Any:
         if isinstance(default, int):
             return int(word)
         if isinstance(default, float):
-            return float(word)
+            number = float(word)
+            if not math.isfinite(number):
+                raise InvalidInputError(f"option {key} must be a finite number, got {text!r}")
+            return number
     except ValueError:
         raise InvalidInputError(
             f"option {key} must be a {type(default).__name__}, got {text!r}") from None
