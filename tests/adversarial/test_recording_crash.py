@@ -61,17 +61,19 @@ def test_a_recording_survives_kill_9_of_the_server_ten_seconds_into_a_session(tm
     port = _free_port()
     server = subprocess.Popen(
         [sys.executable, "-m", "comotion.cli", "sim", "serve", "--scene", "table-contact",
-         "--axes", "z", "--port", str(port), "--mode", "lockstep", "--record", str(path)],
+         "--axes", "z", "--port", str(port), "--mode", "realtime", "--record", str(path)],
         stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
     try:
         assert "serving scene" in server.stderr.readline()
-        client = UdpPlant(port, n_agents=1, n_dims=1, dt=0.005, mode="lockstep",
+        client = UdpPlant(port, n_agents=1, n_dims=1, dt=0.005, mode="realtime",
                           reset_timeout_s=5.0, state_timeout_s=5.0)
         acked: list[float] = []  # wall time of each answered command
         try:
             client.reset([[0.9]])
-            while len(acked) < 2000:  # 10 s of the session's clock (lockstep: 5 ms a command)
-                client.step([[0.9 - 0.05 * min(1.0, len(acked) / 1000)]])
+            started = time.monotonic()
+            while time.monotonic() - started < 10.0:  # the server paces the session at 200 Hz
+                elapsed = time.monotonic() - started
+                client.step([[0.9 - 0.05 * min(1.0, elapsed / 5.0)]])
                 acked.append(time.monotonic())
             killed_at = time.monotonic()
             server.send_signal(signal.SIGKILL)

@@ -50,5 +50,6 @@ def test_a_bad_arm_tool_rotation_is_refused(tmp_path: Path) -> None:
     with pytest.raises(InvalidInputError) as info:
         load_scene(_scene(tmp_path, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]))
     assert str(info.value) == (
+        f"scene file '{tmp_path / 'two_arms.toml'}': "
         "arm 'right' tool_rotation must be a 3x3 rotation matrix (rows), got "
         "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]")

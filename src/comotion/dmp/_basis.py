@@ -74,9 +74,22 @@ def fit_weights(
     Gram diagonal keeps the factorisation defined. Rank-deficient designs fall back to the
     minimum-norm SVD solution.
     """
+    features, targets, gram = _ridge_gram(features, targets, regularization, targets_ndim=None)
+    try:
+        factor = cho_factor(gram, check_finite=False)
+    except np.linalg.LinAlgError:
+        solution, *_ = np.linalg.lstsq(features, targets, rcond=None)
+        return solution.T
+    return cho_solve(factor, features.T @ targets, check_finite=False).T
+
+
+def _ridge_gram(features: NDArray[np.float64], targets: NDArray[np.float64],
+                regularization: float, *, targets_ndim: int | None
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The checked design and targets and the design's Gram matrix with its ridge."""
     regularization = check_number("regularization_coefficient", regularization, minimum=0.0)
     features = check_array("features", features, ndim=2)
-    targets = check_array("targets", targets)
+    targets = check_array("targets", targets, ndim=targets_ndim)
     if targets.shape[0] != features.shape[0]:
         raise InvalidInputError(
             f"features and targets must have the same number of rows, got {features.shape[0]}"
@@ -85,12 +98,7 @@ def fit_weights(
     gram = features.T @ features
     ridge = regularization if regularization > 0.0 else 1e-12 * float(np.mean(np.diag(gram)))
     gram[np.diag_indices_from(gram)] += ridge
-    try:
-        factor = cho_factor(gram, check_finite=False)
-    except np.linalg.LinAlgError:
-        solution, *_ = np.linalg.lstsq(features, targets, rcond=None)
-        return solution.T
-    return cho_solve(factor, features.T @ targets, check_finite=False).T
+    return features, targets, gram
 
 
 def fit_weights_ending_at(
@@ -120,20 +128,10 @@ def fit_weights_ending_at(
     -------
     weights : ndarray, shape (n_dims, n_weights)
     """
-    regularization = check_number("regularization_coefficient", regularization, minimum=0.0)
-    features = check_array("features", features, ndim=2)
-    targets = check_array("targets", targets, ndim=2)
+    features, targets, gram = _ridge_gram(features, targets, regularization, targets_ndim=2)
     n_weights = features.shape[1]
     sensitivity = check_array("sensitivity", sensitivity, shape=(n_weights,))
     end_offsets = check_array("end_offsets", end_offsets, shape=(targets.shape[1],))
-    if targets.shape[0] != features.shape[0]:
-        raise InvalidInputError(
-            f"features and targets must have the same number of rows, got {features.shape[0]}"
-            f" and {targets.shape[0]}"
-        )
-    gram = features.T @ features
-    ridge = regularization if regularization > 0.0 else 1e-12 * float(np.mean(np.diag(gram)))
-    gram[np.diag_indices_from(gram)] += ridge
     system = np.zeros((n_weights + 1, n_weights + 1))
     system[:n_weights, :n_weights] = gram
     system[n_weights, :n_weights] = sensitivity
