@@ -7,6 +7,7 @@ their package; and malformed entries ended in raw tracebacks. Each is now one er
 
 from __future__ import annotations
 
+import contextlib
 import os
 import struct
 import threading
@@ -118,11 +119,17 @@ def _mjcf_with_mesh(folder: Path, mesh: Path) -> Path:
     return model
 
 
+def _write_ignoring_a_closed_reader(fifo: Path) -> None:
+    with contextlib.suppress(BrokenPipeError):  # the test's own reader closes at once
+        fifo.write_bytes(b"junk")
+
+
 def test_a_fifo_mesh_is_refused_without_being_opened(tmp_path: Path) -> None:
     fifo = tmp_path / "mesh.stl"
     os.mkfifo(fifo)
     # a writer, so that a reader that does open the FIFO gets junk instead of hanging
-    writer = threading.Thread(target=lambda: Path(fifo).write_bytes(b"junk"), daemon=True)
+    writer = threading.Thread(target=_write_ignoring_a_closed_reader, args=(fifo,),
+                              daemon=True)
     writer.start()
     try:
         model = _mjcf_with_mesh(tmp_path, fifo)
