@@ -222,3 +222,32 @@ def test_a_scene_file_that_is_a_fifo_is_refused(tmp_path: Path) -> None:
 def test_the_built_in_scenes_still_load() -> None:
     for name in ("kitchen", "lid", "obstacles", "stick", "table-contact"):
         assert load_scene(name).name == name
+
+
+def _mjcf_with_include(folder: Path, name: str) -> Path:
+    model = folder / "arm.xml"
+    model.write_text(LWR.read_text().replace(
+        "<worldbody>", f'<include file="{name}"/><worldbody>', 1))
+    return model
+
+
+def test_an_included_fifo_is_refused_without_being_opened(tmp_path: Path) -> None:
+    fifo = tmp_path / "part.xml"
+    os.mkfifo(fifo)
+    writer = threading.Thread(target=_write_ignoring_a_closed_reader, args=(fifo,),
+                              daemon=True)
+    writer.start()
+    try:
+        model = _mjcf_with_include(tmp_path, "part.xml")
+        assert _message(FileFormatError, _scene(tmp_path, model=model)) == (
+            f"arm 'left' model '{fifo}' is not a regular file")
+    finally:
+        os.close(os.open(fifo, os.O_RDONLY | os.O_NONBLOCK))
+        writer.join(timeout=5)
+
+
+def test_includes_in_a_cycle_are_refused(tmp_path: Path) -> None:
+    (tmp_path / "loop.xml").write_text('<mujoco><include file="loop.xml"/></mujoco>')
+    model = _mjcf_with_include(tmp_path, "loop.xml")
+    assert _message(FileFormatError, _scene(tmp_path, model=model)) == (
+        f"arm 'left' model '{tmp_path / 'loop.xml'}': <include> nested deeper than 16 files")

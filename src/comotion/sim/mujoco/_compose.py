@@ -11,13 +11,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import mujoco
 import numpy as np
 
 from ..._errors import FileFormatError, InvalidInputError, UnknownNameError
 from ._control import ArmLayout
-from ._files import MAX_MESH_BYTES, checked_file, inside_package
+from ._files import MAX_MESH_BYTES, MAX_MODEL_BYTES, checked_file, inside_package
 from ._scene import ArmConfig, Scene, SceneObject
 
 __all__ = ["ASSETS", "SHAPE_SIZES", "build_model", "compose", "describe_scene"]
@@ -28,6 +29,9 @@ _WORLD = ASSETS / "_world.xml"
 _SHAPES = {"box": mujoco.mjtGeom.mjGEOM_BOX, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
            "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER}
 _GRIP_SOLREF = (0.002, 1.0)  # a stiff weld: the tool holds the object rigidly
+
+_MAX_INCLUDE_DEPTH = 16  # MJCF files that include each other in a cycle stop here
+
 
 
 def build_model(scene: Scene) -> mujoco.MjModel:
@@ -118,6 +122,8 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
     }
 
 def _load_spec(path: str, label: str) -> mujoco.MjSpec:
+    if not path.lower().endswith(".urdf"):
+        _check_includes(Path(path), Path(path).parent, label, depth=0)
     try:
         spec = mujoco.MjSpec.from_file(path)
     except ValueError as error:
@@ -125,6 +131,23 @@ def _load_spec(path: str, label: str) -> mujoco.MjSpec:
     if not path.lower().endswith(".urdf"):  # a URDF's meshes: _resolve_meshes
         _check_assets(spec, Path(path).parent, label)
     return spec
+
+
+def _check_includes(path: Path, folder: Path, label: str, *, depth: int) -> None:
+    """Every file an MJCF model ``<include>``s (MuJoCo resolves them against the top model's
+    folder) is a regular file within the size limit, checked before MuJoCo reads any."""
+    if depth > _MAX_INCLUDE_DEPTH:
+        raise FileFormatError(f"{label} {str(path)!r}: <include> nested deeper than "
+                              f"{_MAX_INCLUDE_DEPTH} files")
+    checked_file(path, label, MAX_MODEL_BYTES)
+    try:
+        root = ElementTree.parse(path).getroot()
+    except (ElementTree.ParseError, UnicodeDecodeError, OSError):
+        return  # MuJoCo's own loader reports what is wrong with the file
+    for include in root.iter("include"):
+        name = include.get("file")
+        if name:
+            _check_includes(folder / name, folder, label, depth=depth + 1)
 
 
 def _check_assets(spec: mujoco.MjSpec, folder: Path, label: str) -> None:
