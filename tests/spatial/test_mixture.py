@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import trapezoid
 
 from comotion import InvalidInputError
 from comotion.spatial import (
@@ -59,7 +60,7 @@ def test_invalid_mixtures_are_rejected_with_the_argument_named(weights, means, c
 def test_density_integrates_to_the_total_weight_in_1d():
     g = GaussianMixture([0.5, 1.5], [[-1.0], [2.0]], [[[0.3]], [[1.2]]])
     x = np.linspace(-12, 14, 20001)
-    assert np.trapezoid(g.density(x[:, None]), x) == pytest.approx(2.0, rel=1e-6)
+    assert trapezoid(g.density(x[:, None]), x) == pytest.approx(2.0, rel=1e-6)
 
 
 def test_samples_reproduce_mean_and_covariance():
@@ -94,7 +95,7 @@ def test_ise_matches_numerical_integration_in_1d():
     p = GaussianMixture([1.0, 0.5], [[0.0], [1.5]], [[[0.4]], [[0.2]]])
     q = GaussianMixture([1.2], [[0.6]], [[[0.9]]])
     x = np.linspace(-10, 10, 40001)
-    numeric = np.trapezoid((p.density(x[:, None]) - q.density(x[:, None])) ** 2, x)
+    numeric = trapezoid((p.density(x[:, None]) - q.density(x[:, None])) ** 2, x)
     assert integrated_squared_error(p, q) == pytest.approx(numeric, rel=1e-6)
 
 
@@ -131,5 +132,5 @@ def test_ise_matches_numerical_integration_in_2d():
     X, Y = np.meshgrid(x, x, indexing="ij")
     points = np.column_stack([X.ravel(), Y.ravel()])
     squared = ((p.density(points) - q.density(points)) ** 2).reshape(X.shape)
-    numeric = np.trapezoid(np.trapezoid(squared, x, axis=1), x)
+    numeric = trapezoid(trapezoid(squared, x, axis=1), x)
     assert integrated_squared_error(p, q) == pytest.approx(numeric, rel=1e-6)
