@@ -11,7 +11,6 @@ import math
 import warnings
 
 import numpy as np
-import numpy.linalg._linalg as np_linalg
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -117,7 +116,8 @@ def _no_dense_svd(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("a dense SVD ran on the fast path")
 
-    monkeypatch.setattr(np_linalg, "svd", refuse)
+    # the namespace norm's implementation runs in (numpy 1 and 2 name that module differently)
+    monkeypatch.setitem(np.linalg.norm.__wrapped__.__globals__, "svd", refuse)
     with pytest.raises(AssertionError, match="a dense SVD ran"):
         np.linalg.norm(np.eye(3), 2)
 
