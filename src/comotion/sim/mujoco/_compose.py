@@ -125,12 +125,32 @@ def _load_spec(path: str, label: str) -> mujoco.MjSpec:
     if not path.lower().endswith(".urdf"):
         _check_includes(Path(path), Path(path).parent, label, depth=0)
     try:
-        spec = mujoco.MjSpec.from_file(path)
+        spec = (_urdf_spec(Path(path)) if path.lower().endswith(".urdf")
+                else mujoco.MjSpec.from_file(path))
     except ValueError as error:
         raise FileFormatError(f"{label} {path!r} does not load: {_first_line(error)}") from None
     if not path.lower().endswith(".urdf"):  # a URDF's meshes: _resolve_meshes
         _check_assets(spec, Path(path).parent, label)
     return spec
+
+
+_KEEP_MESH_FOLDERS = '<mujoco><compiler strippath="false"/></mujoco>'
+
+
+def _urdf_spec(path: Path) -> mujoco.MjSpec:
+    """A URDF's spec with its meshes' folders kept (MuJoCo strips them from URDF mesh names
+    by default, and releases before 3.8 keep only the last part), so that
+    :func:`_resolve_meshes` sees each mesh as the URDF names it."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError("the file is not UTF-8 text") from None
+    if "<mujoco" not in text:
+        start = text.find("<robot")
+        end = text.find(">", start)
+        if start >= 0 and end > start:
+            text = text[:end + 1] + _KEEP_MESH_FOLDERS + text[end + 1:]
+    return mujoco.MjSpec.from_string(text)
 
 
 def _check_includes(path: Path, folder: Path, label: str, *, depth: int) -> None:
