@@ -217,7 +217,7 @@ import numpy as np
 from comotion.robot import SessionRecorder
 from comotion.sim import Measurement
 
-recorder = SessionRecorder(sys.argv[1], dt=0.005, flush_s=0.01, max_pending=50)
+recorder = SessionRecorder(sys.argv[1], dt=0.005, flush_s=0.01, max_pending=20_000)
 m = Measurement(t=0.0, position=np.ones((2, 3)), force=np.ones((2, 3)))
 for k in range(20000):
     recorder.period(m.position, m.position, m, k)  # never waits on a writer that stopped

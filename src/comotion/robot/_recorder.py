@@ -9,9 +9,9 @@ keeps its pace). A writer thread of its own turns the pending periods into messa
 ``flush_s`` (0.5 s): a crash (``kill -9``, power loss) loses at most the last second, and the
 file up to it reads back with a scan of its records (``mcap.reader.NonSeekingReader``, Foxglove's
 ``mcap recover``). :meth:`write`, when the server stops, writes the rest, the index and the
-summary. Memory stays bounded: :meth:`period` waits at most ``flush_s`` while ``max_pending``
-periods are not yet written, and then drops the period and counts it (``dropped``, with one
-warning in the log), so a stalled disk never stalls the control loop.
+summary. Memory stays bounded: while ``max_pending`` periods are not yet written,
+:meth:`period` drops the period and counts it (``dropped``, with one warning in the log)
+without waiting, so a stalled disk never slows the control loop.
 
 The file is written in place: created (an existing one replaced) with the recorder, before the
 session, and removed again if no period was recorded. A file that cannot be written (full
@@ -125,9 +125,7 @@ class SessionRecorder:
                     return
                 if self._thread is None:
                     self._start()
-                if len(self._rows) >= self.max_pending and self.error is None:
-                    self._lock.wait(self.flush_s)  # bounded: the control loop must go on
-                if len(self._rows) >= self.max_pending:
+                if len(self._rows) >= self.max_pending:  # never wait: a control period runs
                     self.dropped += 1
                     if self.dropped == 1:
                         log.warning("recording %s: the writer is %d periods behind (a stalled "
