@@ -68,3 +68,37 @@ def test_the_compiled_rk4_step_is_classical_rk4(n_dims, n_weights, n_sub, tau, a
     if not coupled:
         _, Y = dmp.open_loop(run_t=30 * dt)
         np.testing.assert_allclose(Y[1:], [e[0] for e in expected], rtol=1e-11, atol=1e-11)
+
+
+@settings(max_examples=15, deadline=None)
+@given(n_weights=st.integers(1, 30), n_sub=st.integers(1, 3), seed=st.integers(0, 2**31 - 1),
+       event=st.sampled_from(["reset", "time", "execution_time", "weights"]))
+def test_carried_activations_give_the_numbers_of_recomputed_ones(n_weights, n_sub, seed, event):
+    """A step starts from the activations the last step ended at; clearing them before every
+    step (so each step recomputes them) must give the same numbers, bit for bit, also across a
+    reset, a jump in time, a new execution time and new weights between steps."""
+    from comotion.dmp import kernels
+
+    rng = np.random.default_rng(seed)
+    dmps = [DMP(3, execution_time=1.0, dt=0.01, n_weights_per_dim=n_weights,
+                int_dt=0.01 / n_sub, integrator="rk4") for _ in range(2)]
+    weights = 50.0 * rng.standard_normal(dmps[0].weights.shape)
+    for dmp in dmps:
+        dmp.configure(start_y=np.zeros(3), goal_y=np.ones(3))
+        dmp.weights = weights
+    states = [(np.zeros(3), np.zeros(3)), (np.zeros(3), np.zeros(3))]
+    for k in range(40):
+        if k == 20:
+            for dmp in dmps:
+                if event == "reset":
+                    dmp.reset()
+                elif event == "time":
+                    dmp.configure(t=0.05)
+                elif event == "execution_time":
+                    dmp.configure(execution_time=1.5)
+                else:
+                    dmp.weights = 2.0 * weights
+        dmps[1].kernel_buffer[kernels.Param.CARRIED_HI] = 0.0  # recompute at this step
+        states = [dmp.step(*state) for dmp, state in zip(dmps, states, strict=True)]
+        np.testing.assert_array_equal(states[0][0], states[1][0])
+        np.testing.assert_array_equal(states[0][1], states[1][1])

@@ -238,6 +238,7 @@ class PhaseDMPBase(DMPBase):
         self._params[K.Param.METHOD] = (K.Integrator.EULER if self.integrator == "euler"
                                         else K.Integrator.RK4)
         self._params[K.Param.TAU] = execution_time
+        self._params[K.Param.CARRIED_HI] = self._params[K.Param.CARRIED_LO] = 0.0
 
     def stable_step_bound(self, execution_time: float | None = None) -> float:
         """Largest stable integration sub-step, s, of this DMP's gains and integrator at

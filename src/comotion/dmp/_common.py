@@ -63,6 +63,9 @@ def check_run_steps(run_t: Any, execution_time: float, dt: float, n_sub: int) ->
     return n_steps
 
 
+_FLOAT64 = np.dtype(np.float64)  # the dtype object of native float64 arrays (an identity test)
+
+
 def check_state_vectors(
     last_y: Any, last_yd: Any, shape: tuple[int]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -71,6 +74,9 @@ def check_state_vectors(
     The fast path (already float64 arrays of the right shape) costs two type checks: it runs
     once per control period. Finiteness is checked inside the compiled kernels.
     """
+    if (type(last_y) is np.ndarray and type(last_yd) is np.ndarray and last_y.dtype is _FLOAT64
+            and last_yd.dtype is _FLOAT64 and last_y.shape == shape and last_yd.shape == shape):
+        return last_y, last_yd
     y = last_y if type(last_y) is np.ndarray else np.asarray(last_y, dtype=np.float64)
     yd = last_yd if type(last_yd) is np.ndarray else np.asarray(last_yd, dtype=np.float64)
     if y.dtype != np.float64 or yd.dtype != np.float64:

@@ -20,13 +20,15 @@ Phase-DMP buffer (``DMP.kernel_buffer``)
     unboxing arguments and building multi-dimensional views cost more than the arithmetic.
 
     * ``params`` (``N_PARAMS``): scalars indexed by :class:`Param` (t, phase x, tau, gains,
-      control period dt, sub-steps per period, :class:`Integrator`).
+      control period dt, sub-steps per period, :class:`Integrator`, and where the activations
+      carried between RK4 steps are valid).
     * ``state`` (``N_STATE_ROWS * n_dims``, row-major): rows of ``n_dims`` indexed by
       :class:`StateRow` (y, z, goal, the last velocity-level input C, dy/dt, then
       ``N_SCRATCH_ROWS`` scratch rows from ``StateRow.SCRATCH``).
     * ``weights`` (``n_dims * n_weights``, row-major): forcing-term weights.
     * ``basis`` (``N_BASIS_ROWS * n_weights``): rows indexed by :class:`BasisRow` (centres,
-      widths h_i, then three rows of activations scratch: RK4 needs three phases at once).
+      widths h_i, three rows of activations scratch: RK4 needs three phases at once, then the
+      activations an RK4 step ended at, which the next step starts from).
 
 Cartesian-DMP buffer (``CartesianDMP.kernel_buffer``)
     Blocks given by :func:`cartesian_layout`: ``params`` (``N_PARAMS``, the phase DMP's
@@ -107,6 +109,12 @@ class Param(IntEnum):
     DT = 6  # control period, s
     N_SUB = 7  # integration sub-steps per control period
     METHOD = 8  # an Integrator
+    # RK4 activations carried from one dmp_step to the next (basis row CARRIED): valid for the
+    # phase CARRIED_X while CARRIED_HI > CARRIED_LO; a rebuild of the basis clears them
+    CARRIED_X = 9
+    CARRIED_LO = 10
+    CARRIED_HI = 11
+    CARRIED_TOTAL = 12
 
 
 N_PARAMS = len(Param)
@@ -140,6 +148,7 @@ class BasisRow(IntEnum):
     CENTERS = 0
     WIDTHS = 1
     ACTIVATIONS = 2  # first of three scratch rows (RK4 evaluates three phases at once)
+    CARRIED = 5  # RK4 activations at the phase Param.CARRIED_X, kept between steps
 
 
 N_BASIS_ROWS = len(BasisRow) + 2
@@ -457,6 +466,29 @@ def _integrate(buffer, n_dims, n_weights, cv, ca, start, gains):
 
 
 @njit(cache=True)
+def _carried_rk4_step(buffer, n_dims, n_weights, cv, ca) -> None:
+    """:func:`_rk4_integrate` from the activations the last step ended at when it ended at the
+    current phase (the end phase of a step is the start of the next), keeping those at the new
+    phase for the next step: one activation row fewer per step, the same numbers."""
+    basis = buffer[packed_offsets(n_dims, n_weights)[2]:]
+    psi = row(basis, BasisRow.ACTIVATIONS, n_weights)
+    carried = row(basis, BasisRow.CARRIED, n_weights)
+    lo, hi = int(buffer[Param.CARRIED_LO]), int(buffer[Param.CARRIED_HI])
+    start = NO_ACTIVATIONS
+    if hi > lo and buffer[Param.CARRIED_X] == buffer[Param.X]:
+        psi[:] = carried  # the whole row: the RK4 pass reads it as 0 outside [lo, hi)
+        start = (lo, hi, buffer[Param.CARRIED_TOTAL])
+    x, lo, hi, total = _rk4_integrate(buffer, n_dims, n_weights, cv, ca, start,
+                                      rk4_gains(buffer))
+    carried[:] = psi
+    buffer[Param.X] = x
+    buffer[Param.T] += buffer[Param.DT]
+    buffer[Param.CARRIED_X] = x
+    buffer[Param.CARRIED_LO], buffer[Param.CARRIED_HI] = lo, hi
+    buffer[Param.CARRIED_TOTAL] = total
+
+
+@njit(cache=True)
 def dmp_step(buffer, last_y, last_yd, coupling, n_dims, n_weights) -> int:
     """One control step from the measured (last_y, last_yd) with coupling (2, n_dims).
 
@@ -475,7 +507,10 @@ def dmp_step(buffer, last_y, last_yd, coupling, n_dims, n_weights) -> int:
     for d in range(n):
         y[d] = last_y[d]
         z[d] = tau * last_yd[d] - cv_prev[d]
-    _integrate(buffer, n_dims, n_weights, cv, coupling[1], NO_ACTIVATIONS, step_gains(buffer))
+    if buffer[Param.METHOD] == Integrator.RK4.value:
+        _carried_rk4_step(buffer, n_dims, n_weights, cv, coupling[1])
+    else:
+        _integrate(buffer, n_dims, n_weights, cv, coupling[1], NO_ACTIVATIONS, (0.0,) * 16)
     for d in range(n):
         cv_prev[d] = cv[d]
         yd[d] = (z[d] + cv[d]) / tau
