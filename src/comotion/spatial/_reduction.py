@@ -37,6 +37,21 @@ moment-matched covariance (a standard deviation, in the mixture's length unit). 
 deviation bound every method chooses, by its own rule, only among merges whose result has
 deviation <= M, and stops when none is left. Memberships are hard.
 
+Support gaps (``max_gap`` G, optional): a contiguity constraint on the merges, as in
+contiguity-constrained agglomerative clustering (Ferligoj & Batagelj (1982), "Clustering
+with relational constraint", Psychometrika 47, 413-426; Murtagh (1985), "A survey of
+algorithms for contiguity-constrained clustering and related problems", The Computer
+Journal 28, 82-88), applied to the greedy moment-preserving merges of Runnalls (2007) and
+Crouse et al. (2011). Two input components are neighbours when their means are at most G
+apart (Euclidean, the mixture's length unit); two clusters may merge only when a member of
+one is a neighbour of a member of the other, and every method chooses by its own rule among
+those merges alone. A cluster is therefore always connected in the neighbour graph of its
+members: its members can never be split into two groups further than G apart, so two
+support surfaces separated by a gap wider than G, where nothing was ever observed, never
+share a cluster, however close their moments. The neighbourhood of a cluster is the union of
+its members' (kept as a boolean matrix, one row OR per merge), so the constraint costs O(n)
+per merge on top of each rule.
+
 All three loops are numba kernels built on one pair merge (:func:`_merge_pair`) and one
 factorisation (:func:`_cholesky`). In 3-D their inner loops run on scalars (``_3d``
 functions, which decline to the general path outside their range): West's and Runnalls' in
@@ -50,6 +65,7 @@ in one line instead of returning more components than asked.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -112,6 +128,8 @@ def reduce(
     method: str,
     n_components: int | None = None,
     max_deviation: float | None = None,
+    max_gap: float | None = None,
+    gap_axes: Sequence[int] | None = None,
 ) -> ReducedMixture:
     """Reduce ``mixture`` by greedy merges until a target count or a deviation bound.
 
@@ -123,12 +141,22 @@ def reduce(
         Stop when this many components are left (>= 1).
     max_deviation : float, optional
         Maximum deviation M within a cluster, in the mixture's length unit (> 0).
+    max_gap : float, optional
+        Support gap G, in the mixture's length unit (> 0): two clusters merge only when some
+        member's mean of one lies within G of some member's mean of the other (see the module
+        notes). None (default): no such constraint.
+    gap_axes : sequence of int, optional
+        The coordinates (distinct indices) in which ``max_gap`` is measured, all by default;
+        only with ``max_gap``. For positions (x, y, z) with z up, ``(0, 1)`` measures it in
+        the floor plane: the stacked shelves of one cupboard are then neighbours, two pieces
+        of furniture standing apart are not.
 
     Returns
     -------
     ReducedMixture
         The reduced mixture; ``members[k]`` lists the input components merged into cluster k.
-        With ``n_components`` alone it has exactly ``min(n_components, n)`` components.
+        With ``n_components`` alone it has exactly ``min(n_components, n)`` components; with
+        ``max_gap`` as well, more when no pair of the remaining clusters is within the gap.
 
     Raises
     ------
@@ -144,21 +172,44 @@ def reduce(
     target = 1 if n_components is None else check_int("n_components", n_components, minimum=1)
     bound = math.inf if max_deviation is None else check_number(
         "max_deviation", max_deviation, minimum=0.0, exclusive_minimum=True)
+    gap = None if max_gap is None else check_number("max_gap", max_gap, minimum=0.0,
+                                                    exclusive_minimum=True)
+    axes = _gap_axes(gap_axes, gap, mixture.n_dims)
     state = _Slots.of(mixture)
     bound2 = bound * bound
+    linked = _NO_LINKS if gap is None else _neighbours(
+        np.ascontiguousarray(state.mu[:, axes]), gap)
     if method == "west":
-        outcome = _west_kernel(state.w, state.mu, state.cov, state.owner, target, bound2)
+        outcome = _west_kernel(state.w, state.mu, state.cov, state.owner, target, bound2,
+                               linked)
     elif method == "runnalls":
-        outcome = _runnalls_kernel(state.w, state.mu, state.cov, state.owner, target, bound2)
+        outcome = _runnalls_kernel(state.w, state.mu, state.cov, state.owner, target, bound2,
+                                   linked)
     else:
         outcome = _williams_kernel(state.w, state.mu, state.cov, state.owner, target,
-                                   bound2)
+                                   bound2, linked)
     if outcome == _DEGENERATE:
         raise _degenerate(mixture, target)
     try:
         return state.collect()
     except InvalidInputError:  # LAPACK rejects a merged covariance the kernel accepted
         raise _degenerate(mixture, target) from None
+
+
+def _gap_axes(gap_axes: Sequence[int] | None, gap: float | None, n_dims: int) -> list[int]:
+    """The coordinates ``max_gap`` is measured in, checked (all of them when not given)."""
+    if gap_axes is None:
+        return list(range(n_dims))
+    if gap is None:
+        raise InvalidInputError("gap_axes needs max_gap (the gap it measures)")
+    if isinstance(gap_axes, (str, bytes)) or not isinstance(gap_axes, Sequence):
+        raise InvalidInputError(
+            f"gap_axes must be a sequence of coordinate indices, got {type(gap_axes).__name__}")
+    axes = [check_int("gap_axes entries", a, minimum=0, maximum=n_dims - 1) for a in gap_axes]
+    if not axes or len(set(axes)) != len(axes):
+        raise InvalidInputError(
+            f"gap_axes must list distinct coordinates of 0..{n_dims - 1}, got {list(gap_axes)}")
+    return axes
 
 
 def _degenerate(mixture: GaussianMixture, target: int) -> InvalidInputError:
@@ -202,6 +253,41 @@ class _Slots:
 
 
 # ------------------------------------------------------------------------------ primitives
+_NO_LINKS = np.zeros((0, 0), dtype=np.bool_)  # no support-gap constraint: every pair may merge
+
+
+@njit(cache=True)
+def _neighbours(mu: Floats, gap: float) -> NDArray[np.bool_]:
+    """linked[k, l]: the means of components k and l are at most ``gap`` apart."""
+    n, d = mu.shape
+    gap2 = gap * gap
+    linked = np.empty((n, n), dtype=np.bool_)
+    for k in range(n):
+        linked[k, k] = True
+        for m in range(k + 1, n):
+            distance2 = 0.0
+            for c in range(d):
+                distance2 += (mu[k, c] - mu[m, c]) ** 2
+            linked[k, m] = linked[m, k] = distance2 <= gap2
+    return linked
+
+
+@njit(cache=True, inline="always")
+def _may_merge(linked: NDArray[np.bool_], i: int, j: int) -> bool:
+    """Whether clusters i and j are neighbours (always, without a gap constraint)."""
+    return linked.shape[0] == 0 or linked[i, j]
+
+
+@njit(cache=True, inline="always")
+def _join_links(linked: NDArray[np.bool_], i: int, j: int) -> None:
+    """Cluster i takes over the neighbours of cluster j (merged into it)."""
+    if linked.shape[0] == 0:
+        return
+    for k in range(linked.shape[0]):
+        if linked[j, k]:
+            linked[i, k] = linked[k, i] = True
+
+
 @njit(cache=True, inline="always")
 def _merge_pair(w: Floats, mu: Floats, cov: Floats, i: int, j: int, mu_out: Floats,
                 cov_out: Floats) -> float:
@@ -409,7 +495,7 @@ def _nearest_mergeable(i: int, distance: Floats, w: Floats, mu: Floats, cov: Flo
 
 @njit(cache=True)
 def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                 bound2: float) -> int:
+                 bound2: float, linked: NDArray[np.bool_]) -> int:
     n, d = mu.shape
     alive = np.ones(n, dtype=np.bool_)
     factors = np.zeros((n, d, d))
@@ -439,7 +525,7 @@ def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
             for i in candidates:
                 for j in range(n):
                     distance[j] = np.inf
-                    if alive[j] and j != i:
+                    if alive[j] and j != i and _may_merge(linked, i, j):
                         if np.isnan(log_det[i]) or np.isnan(log_det[j]):
                             degenerate = True
                         else:
@@ -459,6 +545,7 @@ def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
         w[least] = _merge_pair(w, mu, cov, least, partner, mu[least], cov[least])
         log_det[least] = _factorise(cov, least, factors, inverse_factors)
         alive[partner] = False
+        _join_links(linked, least, partner)
         for k in range(n):
             if owner[k] == partner:
                 owner[k] = least
@@ -532,7 +619,7 @@ def _row_minimum(k: int, cost: Floats, alive: NDArray[np.bool_]) -> tuple[float,
 
 @njit(cache=True)
 def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                     bound2: float) -> int:
+                     bound2: float, linked: NDArray[np.bool_]) -> int:
     n, d = mu.shape
     merged_mu = np.empty(d)
     merged_cov = np.empty((d, d))
@@ -548,6 +635,9 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
     for i in range(n):
         cost[i, i] = np.inf
         for j in range(i + 1, n):
+            if not _may_merge(linked, i, j):
+                cost[i, j] = np.inf
+                continue
             c = _runnalls_cost_3d(i, j, w, mu, cov, log_det) if closed_form else np.nan
             if np.isnan(c):
                 c = _runnalls_cost(i, j, w, mu, cov, log_det, bound2, merged_mu, merged_cov,
@@ -583,6 +673,7 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         w[i] = _merge_pair(w, mu, cov, i, j, mu[i], cov[i])
         log_det[i] = _log_det(cov[i], chol)
         alive[j] = False
+        _join_links(linked, i, j)
         count -= 1
         for k in range(n):
             if owner[k] == j:
@@ -593,7 +684,9 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         for k in range(n):  # row i anew, and what it changes in every other row's minimum
             if not alive[k] or k == i:
                 continue
-            c = _runnalls_cost_3d(i, k, w, mu, cov, log_det) if closed_form else np.nan
+            c = np.inf
+            if _may_merge(linked, i, k):
+                c = _runnalls_cost_3d(i, k, w, mu, cov, log_det) if closed_form else np.nan
             if np.isnan(c):
                 c = _runnalls_cost(i, k, w, mu, cov, log_det, bound2, merged_mu, merged_cov,
                                    work, chol)
@@ -744,7 +837,7 @@ def _change(w: Floats, mu: Floats, cov: Floats, k: int, l: int, i: int, j: int,
 
 @njit(cache=True)
 def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                     bound2: float) -> int:
+                     bound2: float, linked: NDArray[np.bool_]) -> int:
     """Greedy least-ISE merges against the original mixture (see the notes above)."""
     n, d = mu.shape
     m = _allocate_merged(d)
@@ -767,6 +860,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
     for k in range(n):
         for l in range(k + 1, n):
             change2[k, l], admissible[k, l] = _new_pair(k, l, w, mu, cov, gram, bound2, m)
+            admissible[k, l] &= _may_merge(linked, k, l)
             if d == 3:
                 _store_moments(moments, k, l, w, mu, cov)
     new_w = np.empty(1)
@@ -800,6 +894,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         mu[i] = new_mu[0]
         cov[i] = new_cov[0]
         alive[j] = False
+        _join_links(linked, i, j)
         size[i] += size[j]
         for k in range(n):
             if owner[k] == j:
@@ -814,6 +909,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
             if alive[k] and k != i:
                 a, b = (i, k) if i < k else (k, i)
                 change2[a, b], admissible[a, b] = _new_pair(a, b, w, mu, cov, gram, bound2, m)
+                admissible[a, b] &= _may_merge(linked, a, b)
                 x = np.nan
                 if d == 3:
                     _store_moments(moments, a, b, w, mu, cov)

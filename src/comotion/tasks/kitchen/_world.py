@@ -111,6 +111,7 @@ PERSON_SITE = np.array([0.15, 0.0, 0.0])  # tray frame, m
 STRATEGIES = ("acuity", "entropy")
 CARRY_LEARNERS = ("ilc", "hebbian")  # G's ILC of F_c, K's Hebbian interaction learning
 CONTROL_DT = 0.005  # the MujocoPlant's control period (10 physics steps of 0.5 ms), s
+FLOOR_AXES = (0, 1)  # x, y: the grounding's support gap is measured in the floor plane
 
 
 @dataclass(frozen=True)
@@ -150,6 +151,7 @@ class KitchenConfig:
     carry_learner: str = "ilc"
     hebbian_mass: float = 30.0
     hebbian_rate: float = 1e-5
+    support_gap: float = 0.25
 
     def __post_init__(self) -> None:
         check_choice("gaze_strategy", self.gaze_strategy, STRATEGIES)
@@ -161,7 +163,7 @@ class KitchenConfig:
         check_probability("move_probability", self.move_probability)
         for name in ("acuity", "carry_s", "hold_s", "c", "c2", "l", "pixel_sigma", "hand_sigma",
                      "grasp_tolerance", "reach", "force_limit", "person_stiffness",
-                     "sighting_sigma", "hebbian_mass"):
+                     "sighting_sigma", "hebbian_mass", "support_gap"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
 
 
@@ -269,7 +271,8 @@ class KitchenEpisodes:
             common = uniform_common_sense(common)
         self.executive = kitchen_executive(
             kitchen_action_table(self._pickup, self._putdown, self._handover), self.memory,
-            common, ("fridge", "table"), hands=("arms",), max_replans=config.max_replans)
+            common, ("fridge", "table"), hands=("arms",), max_replans=config.max_replans,
+            max_gap=config.support_gap, gap_axes=FLOOR_AXES)
         self.held: dict[str, str] = {}
         self._episode: dict[str, Any] = {}
 
