@@ -1,6 +1,7 @@
 """Mixture reduction: each method's published rule, stop conditions, members, invariants."""
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from comotion import InvalidInputError
 from comotion.spatial import (
     METHODS,
     GaussianMixture,
+    SupportSurfaces,
     cluster_deviation,
     integrated_squared_error,
     moment_merge,
@@ -162,3 +164,93 @@ def test_bad_arguments_raise_named_errors():
         reduce(g, "west", max_deviation=-1.0)
     with pytest.raises(InvalidInputError, match="mixture must be a GaussianMixture"):
         reduce({"weights": [1]}, "west", n_components=1)
+
+
+# ----------------------------------------------------------------- support surfaces
+FLOOR = SupportSurfaces(max_gap=0.2, surface_axes=(0, 1), max_step=0.05, max_stack_offset=0.1)
+
+
+def surface(rng, n, x, y, z, noise=0.005):
+    """n observations placed uniformly on the rectangle x * y at height z (m), 1 cm noise."""
+    means = np.c_[rng.uniform(*x, n), rng.uniform(*y, n), np.full(n, z)]
+    return means + rng.normal(0.0, noise, means.shape)
+
+
+def observations(means):
+    n = len(means)
+    return GaussianMixture(np.ones(n), means, np.tile(1e-4 * np.eye(3), (n, 1, 1)))
+
+
+def shared_clusters(reduced, first):
+    """Clusters holding members of both the first ``first`` components and the rest."""
+    return [m for m in reduced.members if min(m) < first <= max(m)]
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**16), method=st.sampled_from(METHODS),
+       gap=st.floats(0.25, 0.6), rise=st.floats(-0.3, 0.3))
+def test_surfaces_apart_never_share_a_cluster(seed, method, gap, rise):
+    """A table and a cupboard: footprints apart by more than the stack offset and heights by
+    more than the step, or on one level with an unobserved stretch wider than the gap."""
+    rng = np.random.default_rng(seed)
+    table = surface(rng, 25, (0.0, 0.5), (0.0, 0.8), 0.75)
+    level = abs(rise) < 0.1  # one level: the stretch between them must exceed max_gap
+    start = 0.5 + (gap if level else gap - 0.1)
+    other = surface(rng, 25, (start, start + 0.4), (0.0, 0.4), 0.75 + (0.0 if level else rise))
+    mixture = observations(np.concatenate([table, other]))
+    for target in ({"n_components": 1}, {"max_deviation": 10.0}):
+        reduced = reduce(mixture, method, surfaces=FLOOR, **target)
+        assert shared_clusters(reduced, 25) == [] and reduced.n_components >= 2
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**16), method=st.sampled_from(METHODS))
+def test_one_surface_and_stacked_shelves_still_merge_into_one(seed, method):
+    """A table observed without a stretch wider than the gap, and three shelves stacked in
+    one footprint, each become one cluster."""
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(np.arange(0.0, 0.55, 0.1), np.arange(0.0, 1.0, 0.1)), -1)
+    table = np.c_[grid.reshape(-1, 2) + rng.uniform(-0.04, 0.04, (grid.size // 2, 2)),
+                  np.full(grid.size // 2, 0.75) + rng.normal(0, 0.01, grid.size // 2)]
+    assert reduce(observations(table), method, n_components=1, surfaces=FLOOR).n_components == 1
+    shelves = np.concatenate([surface(rng, 12, (1.4, 1.7), (-1.0, -0.7), h)
+                              for h in (0.53, 0.88, 1.23)])
+    reduced = reduce(observations(shelves), method, n_components=1, surfaces=FLOOR)
+    assert reduced.n_components == 1
+    apart = replace(FLOOR, max_stack_offset=None)  # without it, shelves are separate surfaces
+    assert reduce(observations(shelves), method, n_components=1,
+                  surfaces=apart).n_components == 3
+
+
+def test_surfaces_none_is_the_unconstrained_reduction():
+    g = random_mixture(3, 30, 3)
+    for method in METHODS:
+        a = reduce(g, method, max_deviation=1.5)
+        b = reduce(g, method, max_deviation=1.5, surfaces=None)
+        assert a.members == b.members and np.array_equal(a.means, b.means)
+
+
+def test_support_surfaces_validate_their_inputs():
+    g = random_mixture(0, 4, 3)
+    with pytest.raises(InvalidInputError, match=r"^max_gap must be a number > 0, got 0.0$"):
+        SupportSurfaces(0.0)
+    with pytest.raises(InvalidInputError, match=r"^max_step must be a number > 0, got -1.0$"):
+        SupportSurfaces(0.1, max_step=-1.0)
+    with pytest.raises(InvalidInputError,
+                       match=r"^max_stack_offset must be a finite number, got inf$"):
+        SupportSurfaces(0.1, max_stack_offset=float("inf"))
+    with pytest.raises(InvalidInputError,
+                       match=r"^surface_axes must list distinct coordinates, got \[0, 0\]$"):
+        SupportSurfaces(0.1, surface_axes=(0, 0))
+    with pytest.raises(InvalidInputError,
+                       match=r"^surface_axes must be a sequence of coordinate indices, got str$"):
+        SupportSurfaces(0.1, surface_axes="xy")
+    with pytest.raises(InvalidInputError,
+                       match=r"^surface_axes entries must be an integer >= 0, got -1$"):
+        SupportSurfaces(0.1, surface_axes=(-1,))
+    with pytest.raises(InvalidInputError, match=r"^surface_axes must be coordinates of the 3-D"
+                       r" mixture \(0\.\.2\), got \[1, 3\]$"):
+        reduce(g, "runnalls", n_components=1, surfaces=SupportSurfaces(0.1, surface_axes=(1, 3)))
+    with pytest.raises(InvalidInputError, match=r"^surfaces must be a SupportSurfaces, got dict$"):
+        reduce(g, "runnalls", n_components=1, surfaces={"max_gap": 0.1})
+    assert SupportSurfaces(1, surface_axes=[0]).surface_axes == (0,)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,16 +13,18 @@ from hypothesis import strategies as st
 from comotion import InvalidInputError
 from comotion.cli import main
 from comotion.render import gl_available
-from comotion.spatial import CommonSense
+from comotion.spatial import CommonSense, GaussianMixture, LabelledMixture, ground
 from comotion.task import available_tasks
 from comotion.tasks.kitchen import (
     KITCHEN_REGIONS,
+    SUPPORT_SURFACES,
     KitchenConfig,
     KitchenEpisodes,
     uniform_common_sense,
 )
 
 QUICK = KitchenConfig(carry_s=2.0, move_probability=0.0)
+DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture
@@ -192,3 +195,46 @@ def test_cli_runs_the_carry_with_k_hebbian_learner(capsys):
                  "--set", "carry_learner=hebbian", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["options"]["carry_learner"] == "hebbian" and len(printed["episodes"]) == 1
+
+
+def kitchen_memory_before_episode_15() -> LabelledMixture:
+    """The explored support observations of X-kitchen's full-run seed after 14 episodes."""
+    data = json.loads((DATA / "kitchen_support.json").read_text())
+    mixture = GaussianMixture(data["weights"], data["means"], data["covariances"])
+    return LabelledMixture(mixture, tuple(data["labels"]))
+
+
+def fridge_clusters_table_members(grounding) -> list[int]:
+    means = grounding.explored.means
+    return [k for c in grounding.clusters_of("fridge") for k in grounding.clusters.members[c]
+            if not KITCHEN_REGIONS["fridge"].contains(means[k], 0.05)]
+
+
+def test_support_surfaces_keep_the_table_corner_out_of_the_grounded_fridge():
+    """Without the constraint, the greedy Runnalls merges join a beer-and-milk pair on the
+    fridge's bottom shelf with bread and cup sightings on the table 0.6 m away, then that
+    cluster with the fridge's: the grounded fridge holds 11 table sightings (a fifth of its
+    weight, so a fifth of its putdown targets are on the table), and a milk seen on most of
+    them is located in the fridge."""
+    explored = kitchen_memory_before_episode_15()
+    common = CommonSense.table_i()
+    before = ground(explored, common, ("fridge", "table"), max_deviation=0.4)
+    after = ground(explored, common, ("fridge", "table"), max_deviation=0.4,
+                   surfaces=SUPPORT_SURFACES)
+    strays = fridge_clusters_table_members(before)
+    assert len(strays) == 11 and fridge_clusters_table_members(after) == []
+    in_fridge = [KITCHEN_REGIONS["fridge"].contains(m, 0.05) for m in explored.mixture.means]
+    for members in after.clusters.members:  # every cluster is one piece of furniture
+        assert len({in_fridge[k] for k in members}) == 1
+    assert after.clusters.n_components == 2  # the fridge's three shelves are one cluster
+    seen = 1e-4 * np.eye(3)  # a 1 cm sighting on each of those table places
+    places = explored.mixture.means[strays]
+    assert sum(before.locate(x, seen) == "fridge" for x in places) == 7
+    assert all(after.locate(x, seen) == "table" for x in places)
+
+
+def test_the_kitchen_grounds_with_its_support_surfaces(episodes):
+    assert episodes.executive.surfaces == SUPPORT_SURFACES
+    apart = KitchenEpisodes(KitchenConfig(surfaces_apart=False), np.random.default_rng(3),
+                            plant=object(), person=object())
+    assert apart.executive.surfaces is None

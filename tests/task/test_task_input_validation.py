@@ -141,6 +141,8 @@ def test_bad_executive_arguments(memory, kitchen):
          "max_deviation must be a number > 0, got 0.0"),
         (lambda: kitchen_executive(table, memory, common, method="kmeans"),
          "method must be one of 'west', 'runnalls', 'williams', got 'kmeans'"),
+        (lambda: kitchen_executive(table, memory, common, surfaces=0.4),
+         "surfaces must be a SupportSurfaces, got float"),
         (lambda: kitchen_executive(table, memory, common, domain=kitchen_task_domain().replace(
             "(at ?x - item ?y - location)", "(on ?x - item ?y - location)").replace(
             "(at ?x ?y)", "(on ?x ?y)")),

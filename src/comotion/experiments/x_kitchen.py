@@ -21,7 +21,7 @@ Beside them, the series ``hebbian_carry`` (same seed, in-process): the same epis
 Hebbian interaction learning as the carry's learner (:class:`comotion.tasks.kitchen.HebbianCarry`),
 its learning curve on the figure and its comparison with the ILC in the notes.
 
-Targets (chosen for this task, not by a paper): success rate >= 90 % over the episodes (20 in
+Targets (chosen for this task, not by a paper): success rate >= 90 % over the episodes (40 in
 the full run), RMS interaction force of the last three episodes at most 1/5 of the first episode's.
 """
 
@@ -56,7 +56,7 @@ FORCE_RATIO_TARGET = 0.2
 class XKitchenParams:
     """Parameters of X-kitchen (the episodes' own parameters are :class:`KitchenConfig`'s)."""
 
-    episodes: int = param(20, ge=3, le=10000, unit="episodes")
+    episodes: int = param(40, ge=3, le=10000, unit="episodes")
     ablation_episodes: int = param(10, ge=2, le=10000, unit="episodes")
     hebbian_episodes: int = param(20, ge=2, le=10000, unit="episodes")
     acuity: float = param(0.005, gt=0.0, le=1.0, unit="m")

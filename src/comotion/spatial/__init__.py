@@ -32,7 +32,7 @@ from ._planning import (
     solve,
     world_state,
 )
-from ._reduction import METHODS, cluster_deviation, reduce
+from ._reduction import METHODS, SupportSurfaces, cluster_deviation, reduce
 from ._synthetic import SyntheticCorpus, write_synthetic_arcs
 
 __all__ = [
@@ -55,6 +55,7 @@ __all__ = [
     "PlanStep",
     "ReducedMixture",
     "Region",
+    "SupportSurfaces",
     "SyntheticCorpus",
     "canonical_synonyms",
     "cluster_deviation",

@@ -36,7 +36,7 @@ from ..validation import check_array, check_int, check_number
 from ._commonsense import CommonSense
 from ._memory import LabelledMixture
 from ._mixture import GaussianMixture, ReducedMixture, _gaussian_density
-from ._reduction import reduce
+from ._reduction import SupportSurfaces, reduce
 
 __all__ = ["DEFAULT_MAX_MAHALANOBIS", "LEFTOVER_LEAD", "Grounding", "ground", "linear_opinion_pool"]
 
@@ -279,8 +279,7 @@ def ground(
     max_deviation: float | None = None,
     n_components: int | None = None,
     max_mahalanobis: float = DEFAULT_MAX_MAHALANOBIS,
-    max_gap: float | None = None,
-    gap_axes: Sequence[int] | None = None,
+    surfaces: SupportSurfaces | None = None,
 ) -> Grounding:
     """Cluster the explored support locations and ground ``symbols`` in the clusters.
 
@@ -293,11 +292,10 @@ def ground(
         objects it does not know shape the clusters but hold no opinion.
     symbols : sequence of str
         Location symbols to ground, e.g. ``("fridge", "table")``.
-    method, max_deviation, n_components, max_gap, gap_axes
-        Passed to :func:`comotion.spatial.reduce` (deviation and gap in metres; with
-        ``max_gap`` no cluster spans a gap wider than it without observations, measured in
-        the coordinates ``gap_axes``, so support surfaces that far apart are never one
-        cluster).
+    method, max_deviation, n_components, surfaces
+        Passed to :func:`comotion.spatial.reduce` (deviation in metres; with ``surfaces``
+        no cluster holds observations of two support surfaces that a gap without
+        observations, or a step in height, separates).
     max_mahalanobis : float
         Gate of :meth:`Grounding.locate` (> 0, dimensionless; default 4).
 
@@ -321,7 +319,7 @@ def ground(
     if not names:
         raise InvalidInputError("symbols must name at least one location")
     clusters = reduce(explored.mixture, method, n_components=n_components,
-                      max_deviation=max_deviation, max_gap=max_gap, gap_axes=gap_axes)
+                      max_deviation=max_deviation, surfaces=surfaces)
     pooled = _pool(explored, common_sense, names, clusters)
     assignment, tied = _assign(pooled)
     constants = {names[col]: row for col, row in assignment.items() if col not in tied}

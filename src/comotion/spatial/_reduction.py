@@ -37,20 +37,26 @@ moment-matched covariance (a standard deviation, in the mixture's length unit). 
 deviation bound every method chooses, by its own rule, only among merges whose result has
 deviation <= M, and stops when none is left. Memberships are hard.
 
-Support gaps (``max_gap`` G, optional): a contiguity constraint on the merges, as in
-contiguity-constrained agglomerative clustering (Ferligoj & Batagelj (1982), "Clustering
-with relational constraint", Psychometrika 47, 413-426; Murtagh (1985), "A survey of
-algorithms for contiguity-constrained clustering and related problems", The Computer
-Journal 28, 82-88), applied to the greedy moment-preserving merges of Runnalls (2007) and
-Crouse et al. (2011). Two input components are neighbours when their means are at most G
-apart (Euclidean, the mixture's length unit); two clusters may merge only when a member of
-one is a neighbour of a member of the other, and every method chooses by its own rule among
-those merges alone. A cluster is therefore always connected in the neighbour graph of its
-members: its members can never be split into two groups further than G apart, so two
-support surfaces separated by a gap wider than G, where nothing was ever observed, never
-share a cluster, however close their moments. The neighbourhood of a cluster is the union of
-its members' (kept as a boolean matrix, one row OR per merge), so the constraint costs O(n)
-per merge on top of each rule.
+Support surfaces (``surfaces``, a :class:`SupportSurfaces`, optional): a contiguity
+constraint on the merges, as in contiguity-constrained agglomerative clustering (Ferligoj &
+Batagelj (1982), "Clustering with relational constraint", Psychometrika 47, 413-426;
+Murtagh (1985), "A survey of algorithms for contiguity-constrained clustering and related
+problems", The Computer Journal 28, 82-88), applied to the greedy moment-preserving merges
+of Runnalls (2007) and Crouse et al. (2011). Two input components are neighbours when their
+means could lie on one support surface: at most ``max_gap`` apart along it (the Euclidean
+distance in the coordinates ``surface_axes``, the floor plane by default) and at most
+``max_step`` apart across it (in the other coordinates: the height); or, with
+``max_stack_offset``, when they are at most that far apart along the surfaces at any height
+(surfaces stacked above one another, the shelves of one cupboard, share a footprint). Two
+clusters may merge only when a member of one is a neighbour of a member of the other, and
+every method chooses, by its own rule, among those merges alone. A cluster is therefore
+always connected in the neighbour graph of its members: two support surfaces at different
+heights whose footprints lie further apart than ``max_stack_offset``, or on one level but
+separated by a stretch wider than ``max_gap`` without observations, never share a cluster
+however close their moments, while one surface observed without such a gap can still become
+one cluster. The neighbourhood of a cluster is the union of its members' (a boolean matrix,
+one row OR per merge), so the constraint costs O(n) per merge on top of each rule, and
+O(n^2) to build.
 
 All three loops are numba kernels built on one pair merge (:func:`_merge_pair`) and one
 factorisation (:func:`_cholesky`). In 3-D their inner loops run on scalars (``_3d``
@@ -77,7 +83,7 @@ from .._errors import InvalidInputError
 from ..validation import check_array, check_choice, check_int, check_number
 from ._mixture import GaussianMixture, ReducedMixture
 
-__all__ = ["METHODS", "cluster_deviation", "reduce"]
+__all__ = ["METHODS", "SupportSurfaces", "cluster_deviation", "reduce"]
 
 METHODS = ("west", "runnalls", "williams")
 
@@ -128,8 +134,7 @@ def reduce(
     method: str,
     n_components: int | None = None,
     max_deviation: float | None = None,
-    max_gap: float | None = None,
-    gap_axes: Sequence[int] | None = None,
+    surfaces: SupportSurfaces | None = None,
 ) -> ReducedMixture:
     """Reduce ``mixture`` by greedy merges until a target count or a deviation bound.
 
@@ -141,22 +146,17 @@ def reduce(
         Stop when this many components are left (>= 1).
     max_deviation : float, optional
         Maximum deviation M within a cluster, in the mixture's length unit (> 0).
-    max_gap : float, optional
-        Support gap G, in the mixture's length unit (> 0): two clusters merge only when some
-        member's mean of one lies within G of some member's mean of the other (see the module
-        notes). None (default): no such constraint.
-    gap_axes : sequence of int, optional
-        The coordinates (distinct indices) in which ``max_gap`` is measured, all by default;
-        only with ``max_gap``. For positions (x, y, z) with z up, ``(0, 1)`` measures it in
-        the floor plane: the stacked shelves of one cupboard are then neighbours, two pieces
-        of furniture standing apart are not.
+    surfaces : SupportSurfaces, optional
+        Which components may share a support surface (module notes): two clusters merge
+        only when a member of one is a neighbour of a member of the other. None (default):
+        any two may merge.
 
     Returns
     -------
     ReducedMixture
         The reduced mixture; ``members[k]`` lists the input components merged into cluster k.
         With ``n_components`` alone it has exactly ``min(n_components, n)`` components; with
-        ``max_gap`` as well, more when no pair of the remaining clusters is within the gap.
+        ``surfaces`` as well, more when no two of the remaining clusters are neighbours.
 
     Raises
     ------
@@ -172,13 +172,9 @@ def reduce(
     target = 1 if n_components is None else check_int("n_components", n_components, minimum=1)
     bound = math.inf if max_deviation is None else check_number(
         "max_deviation", max_deviation, minimum=0.0, exclusive_minimum=True)
-    gap = None if max_gap is None else check_number("max_gap", max_gap, minimum=0.0,
-                                                    exclusive_minimum=True)
-    axes = _gap_axes(gap_axes, gap, mixture.n_dims)
+    linked = _NO_LINKS if surfaces is None else _surface_links(surfaces, mixture)
     state = _Slots.of(mixture)
     bound2 = bound * bound
-    linked = _NO_LINKS if gap is None else _neighbours(
-        np.ascontiguousarray(state.mu[:, axes]), gap)
     if method == "west":
         outcome = _west_kernel(state.w, state.mu, state.cov, state.owner, target, bound2,
                                linked)
@@ -196,20 +192,69 @@ def reduce(
         raise _degenerate(mixture, target) from None
 
 
-def _gap_axes(gap_axes: Sequence[int] | None, gap: float | None, n_dims: int) -> list[int]:
-    """The coordinates ``max_gap`` is measured in, checked (all of them when not given)."""
-    if gap_axes is None:
-        return list(range(n_dims))
-    if gap is None:
-        raise InvalidInputError("gap_axes needs max_gap (the gap it measures)")
-    if isinstance(gap_axes, (str, bytes)) or not isinstance(gap_axes, Sequence):
+@dataclass(frozen=True)
+class SupportSurfaces:
+    """When two observations may lie on one support surface (see :func:`reduce`).
+
+    Parameters
+    ----------
+    max_gap : float
+        Largest distance between neighbouring observations along a surface, in the
+        mixture's length unit (> 0): the widest stretch of one surface that may be
+        unobserved.
+    surface_axes : tuple of int
+        The coordinates spanning a surface (distinct indices >= 0); default ``(0, 1)``, the
+        floor plane of positions (x, y, z) with z up.
+    max_step : float or None
+        Largest distance across a surface (in the other coordinates: the height), in the
+        mixture's length unit (> 0), e.g. a few localisation standard deviations; None:
+        no limit.
+    max_stack_offset : float or None
+        Observations at most this far apart along the surfaces (> 0, in the mixture's length
+        unit) are neighbours at any height: surfaces stacked above one another, the shelves
+        of one cupboard, share a footprint and belong together. None: only ``max_gap`` and
+        ``max_step`` make neighbours.
+    """
+
+    max_gap: float
+    surface_axes: tuple[int, ...] = (0, 1)
+    max_step: float | None = None
+    max_stack_offset: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "max_gap", check_number(
+            "max_gap", self.max_gap, minimum=0.0, exclusive_minimum=True))
+        for name in ("max_step", "max_stack_offset"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_number(
+                    name, getattr(self, name), minimum=0.0, exclusive_minimum=True))
+        axes = self.surface_axes
+        if isinstance(axes, (str, bytes)) or not isinstance(axes, Sequence):
+            raise InvalidInputError(
+                f"surface_axes must be a sequence of coordinate indices, got"
+                f" {type(axes).__name__}")
+        checked = tuple(check_int("surface_axes entries", a, minimum=0) for a in axes)
+        if not checked or len(set(checked)) != len(checked):
+            raise InvalidInputError(
+                f"surface_axes must list distinct coordinates, got {list(axes)}")
+        object.__setattr__(self, "surface_axes", checked)
+
+
+def _surface_links(surfaces: SupportSurfaces, mixture: GaussianMixture) -> NDArray[np.bool_]:
+    """linked[k, l]: components k and l are neighbours on a support surface."""
+    if not isinstance(surfaces, SupportSurfaces):
         raise InvalidInputError(
-            f"gap_axes must be a sequence of coordinate indices, got {type(gap_axes).__name__}")
-    axes = [check_int("gap_axes entries", a, minimum=0, maximum=n_dims - 1) for a in gap_axes]
-    if not axes or len(set(axes)) != len(axes):
+            f"surfaces must be a SupportSurfaces, got {type(surfaces).__name__}")
+    d = mixture.n_dims
+    if max(surfaces.surface_axes) >= d:
         raise InvalidInputError(
-            f"gap_axes must list distinct coordinates of 0..{n_dims - 1}, got {list(gap_axes)}")
-    return axes
+            f"surface_axes must be coordinates of the {d}-D mixture (0..{d - 1}),"
+            f" got {list(surfaces.surface_axes)}")
+    along = np.zeros(d, dtype=np.bool_)
+    along[list(surfaces.surface_axes)] = True
+    step2 = math.inf if surfaces.max_step is None else surfaces.max_step**2
+    stack2 = -1.0 if surfaces.max_stack_offset is None else surfaces.max_stack_offset**2
+    return _neighbours(mixture.means, along, surfaces.max_gap**2, step2, stack2)
 
 
 def _degenerate(mixture: GaussianMixture, target: int) -> InvalidInputError:
@@ -257,18 +302,24 @@ _NO_LINKS = np.zeros((0, 0), dtype=np.bool_)  # no support-gap constraint: every
 
 
 @njit(cache=True)
-def _neighbours(mu: Floats, gap: float) -> NDArray[np.bool_]:
-    """linked[k, l]: the means of components k and l are at most ``gap`` apart."""
+def _neighbours(mu: Floats, along: NDArray[np.bool_], gap2: float, step2: float,
+                stack2: float) -> NDArray[np.bool_]:
+    """linked[k, l]: the means of k and l are at most sqrt(gap2) apart in the coordinates
+    ``along`` and at most sqrt(step2) apart in the others, or at most sqrt(stack2) apart in
+    the coordinates ``along`` (Euclidean distances; stack2 < 0: never)."""
     n, d = mu.shape
-    gap2 = gap * gap
     linked = np.empty((n, n), dtype=np.bool_)
     for k in range(n):
         linked[k, k] = True
         for m in range(k + 1, n):
-            distance2 = 0.0
+            on = 0.0
+            across = 0.0
             for c in range(d):
-                distance2 += (mu[k, c] - mu[m, c]) ** 2
-            linked[k, m] = linked[m, k] = distance2 <= gap2
+                if along[c]:
+                    on += (mu[k, c] - mu[m, c]) ** 2
+                else:
+                    across += (mu[k, c] - mu[m, c]) ** 2
+            linked[k, m] = linked[m, k] = (on <= gap2 and across <= step2) or on <= stack2
     return linked
 
 

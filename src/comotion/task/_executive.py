@@ -41,6 +41,7 @@ from ..spatial import (
     Grounding,
     ObjectLocationMemory,
     PlanStep,
+    SupportSurfaces,
     ground,
 )
 from ..validation import check_choice, check_int, check_number
@@ -150,14 +151,11 @@ class Executive:
         Mixture reduction of the grounding (see :func:`comotion.spatial.reduce`).
     max_deviation : float
         Cluster deviation of the grounding, m (> 0).
-    max_gap : float or None
-        Support gap of the grounding, m (> 0): clusters whose members are all further apart
-        than this never merge (see :func:`comotion.spatial.reduce`); None: no such constraint.
-    gap_axes : sequence of int or None
-        The coordinates the support gap is measured in (all by default; ``(0, 1)``: the floor
-        plane of positions with z up); only with ``max_gap``.
     explored : str
         Ontology class (or label) whose pickup/putdown observations ground the symbols.
+    surfaces : SupportSurfaces or None
+        Which observations may share a support surface in the grounding's reduction (see
+        :func:`comotion.spatial.reduce`); None: any may.
     """
 
     def __init__(
@@ -176,8 +174,7 @@ class Executive:
         method: str = "runnalls",
         max_deviation: float = 0.4,
         explored: str = "object",
-        max_gap: float | None = None,
-        gap_axes: Sequence[int] | None = None,
+        surfaces: SupportSurfaces | None = None,
     ) -> None:
         for name, value, kind in (("actions", actions, ActionTable),
                                   ("memory", memory, ObjectLocationMemory),
@@ -199,9 +196,10 @@ class Executive:
         self.max_deviation = check_number("max_deviation", max_deviation, minimum=0.0,
                                           exclusive_minimum=True)
         self.method = check_choice("method", method, METHODS)
-        self.max_gap = None if max_gap is None else check_number(
-            "max_gap", max_gap, minimum=0.0, exclusive_minimum=True)
-        self.gap_axes = None if gap_axes is None else self._gap_axes(gap_axes)
+        if surfaces is not None and not isinstance(surfaces, SupportSurfaces):
+            raise InvalidInputError(
+                f"surfaces must be a SupportSurfaces, got {type(surfaces).__name__}")
+        self.surfaces = surfaces
         try:
             self.explored = memory.ontology.check_known(explored)
         except ComotionError:
@@ -213,17 +211,6 @@ class Executive:
         self._check_domain()
         self.initial_facts = tuple(self._initial_fact(f) for f in initial_facts)
         self._check_table()
-
-    def _gap_axes(self, gap_axes: Sequence[int]) -> tuple[int, ...]:
-        """``gap_axes`` checked here as far as it can be before a grounding knows the
-        dimension (:func:`comotion.spatial.reduce` checks the rest)."""
-        if self.max_gap is None:
-            raise InvalidInputError("gap_axes needs max_gap (the gap it measures)")
-        if isinstance(gap_axes, (str, bytes)) or not isinstance(gap_axes, Sequence):
-            raise InvalidInputError(
-                f"gap_axes must be a sequence of coordinate indices, got"
-                f" {type(gap_axes).__name__}")
-        return tuple(check_int("gap_axes entries", a, minimum=0) for a in gap_axes)
 
     @property
     def hands(self) -> tuple[str, ...]:
@@ -389,8 +376,7 @@ class Executive:
         except UnknownNameError:
             return None
         return ground(explored, self.common_sense, self.symbols, method=self.method,
-                      max_deviation=self.max_deviation, max_gap=self.max_gap,
-                      gap_axes=self.gap_axes)
+                      max_deviation=self.max_deviation, surfaces=self.surfaces)
 
 
 class _Episode:

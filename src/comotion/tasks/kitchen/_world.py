@@ -15,7 +15,11 @@ What an episode does (:class:`KitchenEpisodes`):
 1. Before the first episode, exploration episodes move each object between random poses in the
    fridge and on the table, and lift the tray and put it back at its place on the table (it
    lives there: the carry starts from its handles); each pickup and putdown is a stereo sighting
-   stored in the object-location memory, which grounds ``fridge`` and ``table``. The tray is
+   stored in the object-location memory, which grounds ``fridge`` and ``table``; the
+   grounding's reduction keeps support surfaces apart (:data:`SUPPORT_SURFACES`;
+   ``surfaces_apart = False`` reduces without that constraint, and then, as support
+   observations accumulate, a greedy merge may join a pair of fridge sightings to table
+   sightings 0.6 m away, and the grounded fridge hold the table's corner). The tray is
    kitchenware in the kitchen's ontology (:func:`kitchen_ontology`) but has no row in Table I:
    its observations shape the table cluster (its plate stands 5 cm above the other objects'
    centres) without an opinion on what the cluster is. Without them the table cluster's height
@@ -58,7 +62,8 @@ stereo head's pixel noise (0.5 px) and joint noise (0.1 deg), the fused sighting
 localisations until the largest standard deviation is <= 20 mm), the hand's placement error
 (3 mm per axis after visual servoing), the grasp tolerance 25 mm, the task acuity 5 mm, up to
 5 re-plans, the reach 8 cm (a sighting further than that from the object finds nothing), the
-force limit 60 N, and 6 exploration moves per object (pickup and putdown pairs): the smallest
+force limit 60 N, the support surfaces' 0.4 m gap, 6 cm step and 15 cm stack offset, and 6
+exploration moves per object (pickup and putdown pairs): the smallest
 number at which the grounded ``table`` covers at least 99 % of random table placements (over the
 explorations of seeds 100-119, 60 stereo sightings each: 3 moves 95.3 %, 4 98.2 %, 5 98.8 %,
 6 99.7 %, 8 99.5 %; with fewer, a table cluster of about a dozen members misses the table's
@@ -82,13 +87,14 @@ from ...dmp import minimum_jerk, sample_times
 from ...gaze import HeadEye, PinholeCamera, StereoLocaliser
 from ...sim.gaze_scene import PouringConfig, run_pouring_trial
 from ...sim.mujoco import MujocoPlant, PersonImpedance
-from ...spatial import CommonSense, ObjectLocationMemory, Region
+from ...spatial import CommonSense, ObjectLocationMemory, Region, SupportSurfaces
 from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome
 from ...validation import check_choice, check_int, check_number, check_probability
 from ._carry import CarryLearner, CarryPath, HebbianCarry, ILCCarry, run_carry
 from ._domain import GOAL, kitchen_action_table, kitchen_executive, kitchen_ontology
 
-__all__ = ["CARRY_LEARNERS", "HANDLES", "KITCHEN_REGIONS", "NECK", "SCENE", "KitchenConfig",
+__all__ = ["CARRY_LEARNERS", "HANDLES", "KITCHEN_REGIONS", "NECK", "SCENE", "SUPPORT_SURFACES",
+           "KitchenConfig",
            "KitchenEpisode", "KitchenEpisodes", "uniform_common_sense"]
 
 SCENE = "kitchen"
@@ -111,7 +117,13 @@ PERSON_SITE = np.array([0.15, 0.0, 0.0])  # tray frame, m
 STRATEGIES = ("acuity", "entropy")
 CARRY_LEARNERS = ("ilc", "hebbian")  # G's ILC of F_c, K's Hebbian interaction learning
 CONTROL_DT = 0.005  # the MujocoPlant's control period (10 physics steps of 0.5 ms), s
-FLOOR_AXES = (0, 1)  # x, y: the grounding's support gap is measured in the floor plane
+SUPPORT_SURFACES = SupportSurfaces(max_gap=0.4, surface_axes=(0, 1), max_step=0.06,
+                                   max_stack_offset=0.15)
+"""Which sightings may share a support surface in the grounding's reduction (m): on one level
+within 6 cm of height (the table's sightings scatter about 12 mm in height; the table's 0.75 m
+and the nearest shelf's 0.88 m are 13 cm apart) and 0.4 m of floor apart at most (wider than any
+stretch of table the exploration leaves unobserved), or stacked within 15 cm of floor (the
+fridge's shelves; the table's and the fridge's placement regions are 0.28 m apart on the floor)."""
 
 
 @dataclass(frozen=True)
@@ -151,7 +163,7 @@ class KitchenConfig:
     carry_learner: str = "ilc"
     hebbian_mass: float = 30.0
     hebbian_rate: float = 1e-5
-    support_gap: float = 0.25
+    surfaces_apart: bool = True
 
     def __post_init__(self) -> None:
         check_choice("gaze_strategy", self.gaze_strategy, STRATEGIES)
@@ -163,7 +175,7 @@ class KitchenConfig:
         check_probability("move_probability", self.move_probability)
         for name in ("acuity", "carry_s", "hold_s", "c", "c2", "l", "pixel_sigma", "hand_sigma",
                      "grasp_tolerance", "reach", "force_limit", "person_stiffness",
-                     "sighting_sigma", "hebbian_mass", "support_gap"):
+                     "sighting_sigma", "hebbian_mass"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
 
 
@@ -272,7 +284,7 @@ class KitchenEpisodes:
         self.executive = kitchen_executive(
             kitchen_action_table(self._pickup, self._putdown, self._handover), self.memory,
             common, ("fridge", "table"), hands=("arms",), max_replans=config.max_replans,
-            max_gap=config.support_gap, gap_axes=FLOOR_AXES)
+            surfaces=SUPPORT_SURFACES if config.surfaces_apart else None)
         self.held: dict[str, str] = {}
         self._episode: dict[str, Any] = {}
 
