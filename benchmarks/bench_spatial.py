@@ -16,6 +16,10 @@ load average of the machine, which is shared):
   its Runnalls (all pairs recomputed at every step, in Python) at 60 -> 10 and its West
   (``WestGaussReduction``) at 300 -> 10, each beside comotion's at the same size, with a
   check that both give the same reduced mixture. It has no Williams.
+- Support surfaces: Runnalls 1000 -> 10 with a constraint that makes every pair neighbours
+  (its overhead alone) and all three rules on a kitchen-like mixture (72 sightings on a table
+  and three fridge shelves, deviation bound 0.4 m) with the kitchen's surfaces, each beside
+  the same reduction without them.
 - 10 -> 5 in 4-D, the reduction the memory runs after every episode: all three rules, per
   call including validation of the result.
 - Counting: ``zcat FILE | wc -l`` and a plain Python ``gzip.open`` + split loop over the same
@@ -38,6 +42,7 @@ from _timing import median_seconds, row
 from comotion.spatial import (
     CommonSense,
     GaussianMixture,
+    SupportSurfaces,
     count_corpus,
     reduce,
     write_synthetic_arcs,
@@ -288,6 +293,49 @@ def bench_runnalls(quick: bool) -> list[dict[str, Any]]:
     ]
 
 
+def kitchen_like_mixture(seed: int = 0) -> GaussianMixture:
+    """36 sightings on a table (0.55 x 1 m at 0.75 m) and 36 on three fridge shelves, 1 cm."""
+    rng = np.random.default_rng(seed)
+    table = np.c_[rng.uniform(0.65, 1.2, 36), rng.uniform(-0.5, 0.5, 36), np.full(36, 0.75)]
+    shelves = np.c_[rng.uniform(1.37, 1.73, 36), rng.uniform(-1.08, -0.72, 36),
+                    rng.choice([0.53, 0.88, 1.23], 36)]
+    means = np.concatenate([table, shelves]) + rng.normal(0.0, 0.01, (72, 3))
+    return GaussianMixture(np.ones(72), means, np.tile(1e-4 * np.eye(3), (72, 1, 1)))
+
+
+def bench_surfaces(quick: bool) -> list[dict[str, Any]]:
+    """The support-surface constraint's cost beside the same reduction without it."""
+    kitchen = SupportSurfaces(max_gap=0.4, max_step=0.06, max_stack_offset=0.15)
+    everywhere = SupportSurfaces(max_gap=100.0)  # every pair neighbours: the overhead alone
+    n = 1000
+    g = random_mixture(n)
+    reduce(random_mixture(20), "runnalls", n_components=2, surfaces=everywhere)
+    free = _fastest(lambda: reduce(g, "runnalls", n_components=10), repeat=7)
+    constrained = _fastest(lambda: reduce(g, "runnalls", n_components=10, surfaces=everywhere),
+                           repeat=7)
+    same = (reduce(g, "runnalls", n_components=10).members
+            == reduce(g, "runnalls", n_components=10, surfaces=everywhere).members)
+    rows = [row(f"runnalls {n} -> 10 components, 3-D, support surfaces (all neighbours)",
+                constrained, peer="the same reduction without surfaces", peer_seconds=free,
+                notes=f"same clusters: {same}; {_load()}")]
+    kg = kitchen_like_mixture()
+    for method in ("west", "runnalls", "williams"):
+        def fifty(m: str = method, s: SupportSurfaces | None = kitchen) -> None:
+            for _ in range(50):
+                reduce(kg, m, max_deviation=0.4, surfaces=s)
+        fifty()
+        fifty(s=None)
+        ours = _fastest(fifty, repeat=7) / 50
+        theirs = _fastest(lambda m=method: fifty(m, None), repeat=7) / 50
+        counts = (reduce(kg, method, max_deviation=0.4, surfaces=kitchen).n_components,
+                  reduce(kg, method, max_deviation=0.4).n_components)
+        rows.append(row(f"{method} kitchen-like 72 sightings, deviation 0.4 m, kitchen's support"
+                        " surfaces, per call", ours, peer="the same reduction without surfaces",
+                        peer_seconds=theirs,
+                        notes=f"clusters with / without: {counts}; {_load()}"))
+    return rows
+
+
 def bench_west(quick: bool) -> list[dict[str, Any]]:
     n = 1000
     g = random_mixture(n)
@@ -428,5 +476,5 @@ def bench_counting(quick: bool) -> list[dict[str, Any]]:
 
 
 def run(quick: bool) -> list[dict[str, Any]]:
-    return (bench_small(quick) + bench_runnalls(quick) + bench_west(quick)
+    return (bench_small(quick) + bench_runnalls(quick) + bench_surfaces(quick) + bench_west(quick)
             + bench_williams(quick) + bench_pytcl(quick) + bench_counting(quick))
