@@ -235,6 +235,11 @@ def test_support_surfaces_keep_the_table_corner_out_of_the_grounded_fridge():
 
 def test_the_kitchen_grounds_with_its_support_surfaces(episodes):
     assert episodes.executive.surfaces == SUPPORT_SURFACES
+    explored = episodes.memory.query("object")
+    grounded = episodes.executive.grounding().clusters.members
+    common = CommonSense.table_i()
+    assert grounded == ground(explored, common, ("fridge", "table"), max_deviation=0.4,
+                              surfaces=SUPPORT_SURFACES).clusters.members
     apart = KitchenEpisodes(KitchenConfig(surfaces_apart=False), np.random.default_rng(3),
                             plant=object(), person=object())
     assert apart.executive.surfaces is None

@@ -294,8 +294,8 @@ def ground(
         Location symbols to ground, e.g. ``("fridge", "table")``.
     method, max_deviation, n_components, surfaces
         Passed to :func:`comotion.spatial.reduce` (deviation in metres; with ``surfaces``
-        no cluster holds observations of two support surfaces that a gap without
-        observations, or a step in height, separates).
+        no cluster holds observations of two support surfaces that no chain of neighbouring
+        observations joins, see :class:`comotion.spatial.SupportSurfaces`).
     max_mahalanobis : float
         Gate of :meth:`Grounding.locate` (> 0, dimensionless; default 4).
 

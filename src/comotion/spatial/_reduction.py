@@ -298,7 +298,7 @@ class _Slots:
 
 
 # ------------------------------------------------------------------------------ primitives
-_NO_LINKS = np.zeros((0, 0), dtype=np.bool_)  # no support-gap constraint: every pair may merge
+_NO_LINKS = np.zeros((0, 0), dtype=np.bool_)  # no support surfaces: every pair may merge
 
 
 @njit(cache=True)
@@ -325,7 +325,7 @@ def _neighbours(mu: Floats, along: NDArray[np.bool_], gap2: float, step2: float,
 
 @njit(cache=True, inline="always")
 def _may_merge(linked: NDArray[np.bool_], i: int, j: int) -> bool:
-    """Whether clusters i and j are neighbours (always, without a gap constraint)."""
+    """Whether clusters i and j are neighbours (always, without support surfaces)."""
     return linked.shape[0] == 0 or linked[i, j]
 
 
