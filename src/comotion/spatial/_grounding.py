@@ -36,7 +36,7 @@ from ..validation import check_array, check_int, check_number
 from ._commonsense import CommonSense
 from ._memory import LabelledMixture
 from ._mixture import GaussianMixture, ReducedMixture, _gaussian_density
-from ._reduction import reduce
+from ._reduction import SupportSurfaces, reduce
 
 __all__ = ["DEFAULT_MAX_MAHALANOBIS", "LEFTOVER_LEAD", "Grounding", "ground", "linear_opinion_pool"]
 
@@ -279,6 +279,7 @@ def ground(
     max_deviation: float | None = None,
     n_components: int | None = None,
     max_mahalanobis: float = DEFAULT_MAX_MAHALANOBIS,
+    surfaces: SupportSurfaces | None = None,
 ) -> Grounding:
     """Cluster the explored support locations and ground ``symbols`` in the clusters.
 
@@ -291,8 +292,10 @@ def ground(
         objects it does not know shape the clusters but hold no opinion.
     symbols : sequence of str
         Location symbols to ground, e.g. ``("fridge", "table")``.
-    method, max_deviation, n_components
-        Passed to :func:`comotion.spatial.reduce` (deviation in metres).
+    method, max_deviation, n_components, surfaces
+        Passed to :func:`comotion.spatial.reduce` (deviation in metres; with ``surfaces``
+        no cluster holds observations of two support surfaces that no chain of neighbouring
+        observations joins, see :class:`comotion.spatial.SupportSurfaces`).
     max_mahalanobis : float
         Gate of :meth:`Grounding.locate` (> 0, dimensionless; default 4).
 
@@ -316,7 +319,7 @@ def ground(
     if not names:
         raise InvalidInputError("symbols must name at least one location")
     clusters = reduce(explored.mixture, method, n_components=n_components,
-                      max_deviation=max_deviation)
+                      max_deviation=max_deviation, surfaces=surfaces)
     pooled = _pool(explored, common_sense, names, clusters)
     assignment, tied = _assign(pooled)
     constants = {names[col]: row for col, row in assignment.items() if col not in tied}

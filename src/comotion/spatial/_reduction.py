@@ -37,6 +37,27 @@ moment-matched covariance (a standard deviation, in the mixture's length unit). 
 deviation bound every method chooses, by its own rule, only among merges whose result has
 deviation <= M, and stops when none is left. Memberships are hard.
 
+Support surfaces (``surfaces``, a :class:`SupportSurfaces`, optional): a contiguity
+constraint on the merges, as in contiguity-constrained agglomerative clustering (Ferligoj &
+Batagelj (1982), "Clustering with relational constraint", Psychometrika 47, 413-426;
+Murtagh (1985), "A survey of algorithms for contiguity-constrained clustering and related
+problems", The Computer Journal 28, 82-88), applied to the greedy moment-preserving merges
+of Runnalls (2007) and Crouse et al. (2011). Two input components are neighbours when their
+means could lie on one support surface: at most ``max_gap`` apart along it (the Euclidean
+distance in the coordinates ``surface_axes``, the floor plane by default) and at most
+``max_step`` apart across it (in the other coordinates: the height); or, with
+``max_stack_offset``, when they are at most that far apart along the surfaces at any height
+(surfaces stacked above one another, the shelves of one cupboard, share a footprint). Two
+clusters may merge only when a member of one is a neighbour of a member of the other, and
+every method chooses, by its own rule, among those merges alone. A cluster is therefore
+always connected in the neighbour graph of its members: two support surfaces at different
+heights whose footprints lie further apart than ``max_stack_offset``, or on one level but
+separated by a stretch wider than ``max_gap`` without observations, never share a cluster
+however close their moments, while one surface observed without such a gap can still become
+one cluster. The neighbourhood of a cluster is the union of its members' (a boolean matrix,
+one row OR per merge), so the constraint costs O(n) per merge on top of each rule, and
+O(n^2) to build.
+
 All three loops are numba kernels built on one pair merge (:func:`_merge_pair`) and one
 factorisation (:func:`_cholesky`). In 3-D their inner loops run on scalars (``_3d``
 functions, which decline to the general path outside their range): West's and Runnalls' in
@@ -50,6 +71,7 @@ in one line instead of returning more components than asked.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -61,7 +83,7 @@ from .._errors import InvalidInputError
 from ..validation import check_array, check_choice, check_int, check_number
 from ._mixture import GaussianMixture, ReducedMixture
 
-__all__ = ["METHODS", "cluster_deviation", "reduce"]
+__all__ = ["METHODS", "SupportSurfaces", "cluster_deviation", "reduce"]
 
 METHODS = ("west", "runnalls", "williams")
 
@@ -112,6 +134,7 @@ def reduce(
     method: str,
     n_components: int | None = None,
     max_deviation: float | None = None,
+    surfaces: SupportSurfaces | None = None,
 ) -> ReducedMixture:
     """Reduce ``mixture`` by greedy merges until a target count or a deviation bound.
 
@@ -123,12 +146,17 @@ def reduce(
         Stop when this many components are left (>= 1).
     max_deviation : float, optional
         Maximum deviation M within a cluster, in the mixture's length unit (> 0).
+    surfaces : SupportSurfaces, optional
+        Which components may share a support surface (module notes): two clusters merge
+        only when a member of one is a neighbour of a member of the other. None (default):
+        any two may merge.
 
     Returns
     -------
     ReducedMixture
         The reduced mixture; ``members[k]`` lists the input components merged into cluster k.
-        With ``n_components`` alone it has exactly ``min(n_components, n)`` components.
+        With ``n_components`` alone it has exactly ``min(n_components, n)`` components; with
+        ``surfaces`` as well, more when no two of the remaining clusters are neighbours.
 
     Raises
     ------
@@ -144,21 +172,89 @@ def reduce(
     target = 1 if n_components is None else check_int("n_components", n_components, minimum=1)
     bound = math.inf if max_deviation is None else check_number(
         "max_deviation", max_deviation, minimum=0.0, exclusive_minimum=True)
+    linked = _NO_LINKS if surfaces is None else _surface_links(surfaces, mixture)
     state = _Slots.of(mixture)
     bound2 = bound * bound
     if method == "west":
-        outcome = _west_kernel(state.w, state.mu, state.cov, state.owner, target, bound2)
+        outcome = _west_kernel(state.w, state.mu, state.cov, state.owner, target, bound2,
+                               linked)
     elif method == "runnalls":
-        outcome = _runnalls_kernel(state.w, state.mu, state.cov, state.owner, target, bound2)
+        outcome = _runnalls_kernel(state.w, state.mu, state.cov, state.owner, target, bound2,
+                                   linked)
     else:
         outcome = _williams_kernel(state.w, state.mu, state.cov, state.owner, target,
-                                   bound2)
+                                   bound2, linked)
     if outcome == _DEGENERATE:
         raise _degenerate(mixture, target)
     try:
         return state.collect()
     except InvalidInputError:  # LAPACK rejects a merged covariance the kernel accepted
         raise _degenerate(mixture, target) from None
+
+
+@dataclass(frozen=True)
+class SupportSurfaces:
+    """When two observations may lie on one support surface (see :func:`reduce`).
+
+    Parameters
+    ----------
+    max_gap : float
+        Largest distance between neighbouring observations along a surface, in the
+        mixture's length unit (> 0): the widest stretch of one surface that may be
+        unobserved.
+    surface_axes : tuple of int
+        The coordinates spanning a surface (distinct indices >= 0); default ``(0, 1)``, the
+        floor plane of positions (x, y, z) with z up.
+    max_step : float or None
+        Largest distance across a surface (in the other coordinates: the height), in the
+        mixture's length unit (> 0), e.g. a few localisation standard deviations; None:
+        no limit.
+    max_stack_offset : float or None
+        Observations at most this far apart along the surfaces (> 0, in the mixture's length
+        unit) are neighbours at any height: surfaces stacked above one another, the shelves
+        of one cupboard, share a footprint and belong together. None: only ``max_gap`` and
+        ``max_step`` make neighbours.
+    """
+
+    max_gap: float
+    surface_axes: tuple[int, ...] = (0, 1)
+    max_step: float | None = None
+    max_stack_offset: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "max_gap", check_number(
+            "max_gap", self.max_gap, minimum=0.0, exclusive_minimum=True))
+        for name in ("max_step", "max_stack_offset"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_number(
+                    name, getattr(self, name), minimum=0.0, exclusive_minimum=True))
+        axes = self.surface_axes
+        if isinstance(axes, (str, bytes)) or not isinstance(axes, Sequence):
+            raise InvalidInputError(
+                f"surface_axes must be a sequence of coordinate indices, got"
+                f" {type(axes).__name__}")
+        checked = tuple(check_int("surface_axes entries", a, minimum=0) for a in axes)
+        if not checked or len(set(checked)) != len(checked):
+            raise InvalidInputError(
+                f"surface_axes must list distinct coordinates, got {list(axes)}")
+        object.__setattr__(self, "surface_axes", checked)
+
+
+def _surface_links(surfaces: SupportSurfaces, mixture: GaussianMixture) -> NDArray[np.bool_]:
+    """linked[k, l]: components k and l are neighbours on a support surface."""
+    if not isinstance(surfaces, SupportSurfaces):
+        raise InvalidInputError(
+            f"surfaces must be a SupportSurfaces, got {type(surfaces).__name__}")
+    d = mixture.n_dims
+    if max(surfaces.surface_axes) >= d:
+        raise InvalidInputError(
+            f"surface_axes must be coordinates of the {d}-D mixture (0..{d - 1}),"
+            f" got {list(surfaces.surface_axes)}")
+    along = np.zeros(d, dtype=np.bool_)
+    along[list(surfaces.surface_axes)] = True
+    step2 = math.inf if surfaces.max_step is None else surfaces.max_step**2
+    stack2 = -1.0 if surfaces.max_stack_offset is None else surfaces.max_stack_offset**2
+    return _neighbours(mixture.means, along, surfaces.max_gap**2, step2, stack2)
 
 
 def _degenerate(mixture: GaussianMixture, target: int) -> InvalidInputError:
@@ -202,6 +298,47 @@ class _Slots:
 
 
 # ------------------------------------------------------------------------------ primitives
+_NO_LINKS = np.zeros((0, 0), dtype=np.bool_)  # no support surfaces: every pair may merge
+
+
+@njit(cache=True)
+def _neighbours(mu: Floats, along: NDArray[np.bool_], gap2: float, step2: float,
+                stack2: float) -> NDArray[np.bool_]:
+    """linked[k, l]: the means of k and l are at most sqrt(gap2) apart in the coordinates
+    ``along`` and at most sqrt(step2) apart in the others, or at most sqrt(stack2) apart in
+    the coordinates ``along`` (Euclidean distances; stack2 < 0: never)."""
+    n, d = mu.shape
+    linked = np.empty((n, n), dtype=np.bool_)
+    for k in range(n):
+        linked[k, k] = True
+        for m in range(k + 1, n):
+            on = 0.0
+            across = 0.0
+            for c in range(d):
+                if along[c]:
+                    on += (mu[k, c] - mu[m, c]) ** 2
+                else:
+                    across += (mu[k, c] - mu[m, c]) ** 2
+            linked[k, m] = linked[m, k] = (on <= gap2 and across <= step2) or on <= stack2
+    return linked
+
+
+@njit(cache=True, inline="always")
+def _may_merge(linked: NDArray[np.bool_], i: int, j: int) -> bool:
+    """Whether clusters i and j are neighbours (always, without support surfaces)."""
+    return linked.shape[0] == 0 or linked[i, j]
+
+
+@njit(cache=True, inline="always")
+def _join_links(linked: NDArray[np.bool_], i: int, j: int) -> None:
+    """Cluster i takes over the neighbours of cluster j (merged into it)."""
+    if linked.shape[0] == 0:
+        return
+    for k in range(linked.shape[0]):
+        if linked[j, k]:
+            linked[i, k] = linked[k, i] = True
+
+
 @njit(cache=True, inline="always")
 def _merge_pair(w: Floats, mu: Floats, cov: Floats, i: int, j: int, mu_out: Floats,
                 cov_out: Floats) -> float:
@@ -409,7 +546,7 @@ def _nearest_mergeable(i: int, distance: Floats, w: Floats, mu: Floats, cov: Flo
 
 @njit(cache=True)
 def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                 bound2: float) -> int:
+                 bound2: float, linked: NDArray[np.bool_]) -> int:
     n, d = mu.shape
     alive = np.ones(n, dtype=np.bool_)
     factors = np.zeros((n, d, d))
@@ -439,7 +576,7 @@ def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
             for i in candidates:
                 for j in range(n):
                     distance[j] = np.inf
-                    if alive[j] and j != i:
+                    if alive[j] and j != i and _may_merge(linked, i, j):
                         if np.isnan(log_det[i]) or np.isnan(log_det[j]):
                             degenerate = True
                         else:
@@ -459,6 +596,7 @@ def _west_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
         w[least] = _merge_pair(w, mu, cov, least, partner, mu[least], cov[least])
         log_det[least] = _factorise(cov, least, factors, inverse_factors)
         alive[partner] = False
+        _join_links(linked, least, partner)
         for k in range(n):
             if owner[k] == partner:
                 owner[k] = least
@@ -532,7 +670,7 @@ def _row_minimum(k: int, cost: Floats, alive: NDArray[np.bool_]) -> tuple[float,
 
 @njit(cache=True)
 def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                     bound2: float) -> int:
+                     bound2: float, linked: NDArray[np.bool_]) -> int:
     n, d = mu.shape
     merged_mu = np.empty(d)
     merged_cov = np.empty((d, d))
@@ -548,6 +686,9 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
     for i in range(n):
         cost[i, i] = np.inf
         for j in range(i + 1, n):
+            if not _may_merge(linked, i, j):
+                cost[i, j] = np.inf
+                continue
             c = _runnalls_cost_3d(i, j, w, mu, cov, log_det) if closed_form else np.nan
             if np.isnan(c):
                 c = _runnalls_cost(i, j, w, mu, cov, log_det, bound2, merged_mu, merged_cov,
@@ -583,6 +724,7 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         w[i] = _merge_pair(w, mu, cov, i, j, mu[i], cov[i])
         log_det[i] = _log_det(cov[i], chol)
         alive[j] = False
+        _join_links(linked, i, j)
         count -= 1
         for k in range(n):
             if owner[k] == j:
@@ -593,7 +735,9 @@ def _runnalls_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         for k in range(n):  # row i anew, and what it changes in every other row's minimum
             if not alive[k] or k == i:
                 continue
-            c = _runnalls_cost_3d(i, k, w, mu, cov, log_det) if closed_form else np.nan
+            c = np.inf
+            if _may_merge(linked, i, k):
+                c = _runnalls_cost_3d(i, k, w, mu, cov, log_det) if closed_form else np.nan
             if np.isnan(c):
                 c = _runnalls_cost(i, k, w, mu, cov, log_det, bound2, merged_mu, merged_cov,
                                    work, chol)
@@ -744,7 +888,7 @@ def _change(w: Floats, mu: Floats, cov: Floats, k: int, l: int, i: int, j: int,
 
 @njit(cache=True)
 def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: int,
-                     bound2: float) -> int:
+                     bound2: float, linked: NDArray[np.bool_]) -> int:
     """Greedy least-ISE merges against the original mixture (see the notes above)."""
     n, d = mu.shape
     m = _allocate_merged(d)
@@ -767,6 +911,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
     for k in range(n):
         for l in range(k + 1, n):
             change2[k, l], admissible[k, l] = _new_pair(k, l, w, mu, cov, gram, bound2, m)
+            admissible[k, l] &= _may_merge(linked, k, l)
             if d == 3:
                 _store_moments(moments, k, l, w, mu, cov)
     new_w = np.empty(1)
@@ -800,6 +945,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
         mu[i] = new_mu[0]
         cov[i] = new_cov[0]
         alive[j] = False
+        _join_links(linked, i, j)
         size[i] += size[j]
         for k in range(n):
             if owner[k] == j:
@@ -814,6 +960,7 @@ def _williams_kernel(w: Floats, mu: Floats, cov: Floats, owner: Ints, target: in
             if alive[k] and k != i:
                 a, b = (i, k) if i < k else (k, i)
                 change2[a, b], admissible[a, b] = _new_pair(a, b, w, mu, cov, gram, bound2, m)
+                admissible[a, b] &= _may_merge(linked, a, b)
                 x = np.nan
                 if d == 3:
                     _store_moments(moments, a, b, w, mu, cov)

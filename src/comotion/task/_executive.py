@@ -41,6 +41,7 @@ from ..spatial import (
     Grounding,
     ObjectLocationMemory,
     PlanStep,
+    SupportSurfaces,
     ground,
 )
 from ..validation import check_choice, check_int, check_number
@@ -152,6 +153,9 @@ class Executive:
         Cluster deviation of the grounding, m (> 0).
     explored : str
         Ontology class (or label) whose pickup/putdown observations ground the symbols.
+    surfaces : SupportSurfaces or None
+        Which observations may share a support surface in the grounding's reduction (see
+        :func:`comotion.spatial.reduce`); None: any may.
     """
 
     def __init__(
@@ -170,6 +174,7 @@ class Executive:
         method: str = "runnalls",
         max_deviation: float = 0.4,
         explored: str = "object",
+        surfaces: SupportSurfaces | None = None,
     ) -> None:
         for name, value, kind in (("actions", actions, ActionTable),
                                   ("memory", memory, ObjectLocationMemory),
@@ -191,6 +196,10 @@ class Executive:
         self.max_deviation = check_number("max_deviation", max_deviation, minimum=0.0,
                                           exclusive_minimum=True)
         self.method = check_choice("method", method, METHODS)
+        if surfaces is not None and not isinstance(surfaces, SupportSurfaces):
+            raise InvalidInputError(
+                f"surfaces must be a SupportSurfaces, got {type(surfaces).__name__}")
+        self.surfaces = surfaces
         try:
             self.explored = memory.ontology.check_known(explored)
         except ComotionError:
@@ -367,7 +376,7 @@ class Executive:
         except UnknownNameError:
             return None
         return ground(explored, self.common_sense, self.symbols, method=self.method,
-                      max_deviation=self.max_deviation)
+                      max_deviation=self.max_deviation, surfaces=self.surfaces)
 
 
 class _Episode:
