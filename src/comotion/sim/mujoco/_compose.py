@@ -3,7 +3,8 @@
 The stage MJCF (or the default floor) gets the scene's table, objects and obstacles; each arm
 model (MJCF, or URDF that MuJoCo compiles natively, its ``package://`` meshes resolved) is
 loaded into its own spec, given motors, an end-effector site and F/T sensors where it has none,
-and attached at its base pose with the prefix ``<arm name>/``; grasps become weld constraints.
+and attached at its base pose with the prefix ``<arm name>/``; grasps become weld constraints
+(active from the start where the grasp is closed).
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def compose(scene: Scene) -> tuple[mujoco.MjModel, list[ArmLayout]]:
         layout = arm_tools[f"{grasp.arm}/"]
         spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name=grasp.weld,
                           objtype=mujoco.mjtObj.mjOBJ_BODY, name1=layout.tool_body,
-                          name2=grasp.object, solref=_GRIP_SOLREF)
+                          name2=grasp.object, solref=_GRIP_SOLREF, active=grasp.closed)
         if spec.body(grasp.object) is not None:  # else refused below, after compiling
             for body in layout.wrist_bodies:  # a held object never collides with its holder
                 spec.add_exclude(bodyname1=grasp.object, bodyname2=body)
@@ -117,7 +118,8 @@ def describe_scene(scene: Scene) -> dict[str, Any]:
         + _stage_bodies(model, data, scene, layouts, {b.name for b in bodies}),
         "obstacles": [{"name": o.name, "position": list(o.position), "size": list(o.size)}
                       for o in scene.obstacles],
-        "grasps": [{"arm": g.arm, "object": g.object, "site": g.site} for g in scene.grasps],
+        "grasps": [{"name": g.weld, "arm": g.arm, "object": g.object, "site": g.site,
+                    "closed": g.closed, "tolerance": g.tolerance} for g in scene.grasps],
         "timestep": float(model.opt.timestep),
     }
 

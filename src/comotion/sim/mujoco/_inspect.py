@@ -124,8 +124,9 @@ def _carried_weights(plant: MujocoPlant) -> list[float]:
     """Each arm's share of the weight of the objects it holds, N."""
     gravity = float(np.linalg.norm(plant.model.opt.gravity))
     shares = dict.fromkeys((a.name for a in plant.scene.arms), 0.0)
-    for name in dict.fromkeys(g.object for g in plant.scene.grasps):
-        holders = [g.arm for g in plant.scene.grasps if g.object == name]
+    closed = [g for g in plant.scene.grasps if plant.grasp_closed(g.weld)]
+    for name in dict.fromkeys(g.object for g in closed):
+        holders = [g.arm for g in closed if g.object == name]
         mass = float(plant.model.body_subtreemass[plant.model.body(name).id])
         for arm in holders:
             shares[arm] += mass * gravity / len(holders)

@@ -23,6 +23,17 @@ from ._control import (
     orientation_error,
     stabilising_armature,
 )
+from ._grasping import (
+    GraspHandles,
+    closed_grasps,
+    free_joint_of,
+    held_by,
+    lookup,
+    object_pose,
+    place_free_body,
+    set_weld_relpose,
+    tip_distance,
+)
 from ._ik import solve_ik
 from ._person import PersonImpedance
 from ._scene import Scene
@@ -50,6 +61,11 @@ class MujocoPlant:
     orientations)``) is held from the period it arrives in. Measured positions are the tool tips;
     measured forces are the wrist F/T readings turned into the world frame and tared for the
     tool's weight, i.e. the external force on each tool.
+
+    The scene's closed grasps hold from every reset on; :meth:`grasp` closes a grasp at run
+    time (the object held where it is, refused when the tool tip is farther than the grasp's
+    tolerance from its site) and :meth:`release` opens it (the object then moves by physics
+    alone). ``Measurement.extra["grasps_closed"]`` names the grasps closed.
 
     Parameters
     ----------
@@ -166,6 +182,7 @@ class MujocoPlant:
         self._joint_high = np.array([a.joint_high for a in self.arms])
         self._set_rotations(self._rotations.copy())
         self._target = self._home.copy()
+        self._grasps = GraspHandles.find(self.model, self.scene)
         self._t = 0.0
         self._ready = False
         self._compile_controller()
@@ -315,6 +332,7 @@ class MujocoPlant:
             "joint_limit_margin": self.joint_limit_margin(),
             "target_3d": self._target.copy(),
             "target_orientation": self._target_quaternions.copy(),
+            "grasps_closed": closed_grasps(self._grasps, self.data),
         }
         extra.update(self._object_state())
         return Measurement(
@@ -323,6 +341,79 @@ class MujocoPlant:
             force=forces[:, self._columns].copy(),
             extra=MappingProxyType(extra),
         )
+
+    # -- grasps at run time ---------------------------------------------------------------------
+    @property
+    def grasp_names(self) -> tuple[str, ...]:
+        """Names of the scene's grasps (see :meth:`grasp`)."""
+        return tuple(self._grasps)
+
+    def grasp_closed(self, name: str) -> bool:
+        """Whether grasp ``name`` holds its object now."""
+        return bool(self.data.eq_active[lookup(self._grasps, name, self.scene.name).equality])
+
+    def grasp(self, name: str) -> float:
+        """Close grasp ``name``: its arm holds the object from now on at the relative pose
+        measured now (the object is not moved). Returns the tool tip's distance from the
+        grasp site, m.
+
+        Refused (:class:`InvalidInputError`, nothing changes) before a reset, when the grasp is
+        closed already, when its arm holds another object, and when the tool tip is farther
+        than the grasp's ``tolerance`` from the grasp site; an unknown name raises
+        :class:`UnknownNameError` listing the scene's grasps.
+        """
+        handle = lookup(self._grasps, name, self.scene.name)
+        if not self._ready:
+            raise InvalidInputError("reset(position) must be called before grasp(name)")
+        arm = self.scene.arms[handle.arm].name
+        if self.data.eq_active[handle.equality]:
+            raise InvalidInputError(f"grasp {name!r} is closed already")
+        holding = held_by(self._grasps, self.data, handle.arm)
+        if holding:
+            raise InvalidInputError(
+                f"grasp {name!r}: arm {arm!r} holds {self._grasps[holding[0]].grasp.object!r} "
+                f"(grasp {holding[0]!r}); release it first")
+        distance = tip_distance(self.data, handle, self.arms[handle.arm].site)
+        tolerance = handle.grasp.tolerance
+        if distance > tolerance:
+            raise InvalidInputError(
+                f"grasp {name!r}: the tool tip of arm {arm!r} is {1e3 * distance:.1f} mm from "
+                f"site {handle.grasp.site!r} of {handle.grasp.object!r}, farther than the "
+                f"grasp tolerance {1e3 * tolerance:.1f} mm")
+        set_weld_relpose(self.model, self.data, handle.equality)
+        self.data.eq_active[handle.equality] = 1
+        return distance
+
+    def release(self, name: str) -> None:
+        """Open grasp ``name``: the object moves by physics alone from the next step on.
+
+        Refused (:class:`InvalidInputError`) before a reset and when the grasp is open; an
+        unknown name raises :class:`UnknownNameError` listing the scene's grasps.
+        """
+        handle = lookup(self._grasps, name, self.scene.name)
+        if not self._ready:
+            raise InvalidInputError("reset(position) must be called before release(name)")
+        if not self.data.eq_active[handle.equality]:
+            raise InvalidInputError(f"grasp {name!r} is open already")
+        self.data.eq_active[handle.equality] = 0
+
+    def object_pose(self, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Position (m) and orientation (w, x, y, z) of the free object ``name`` now."""
+        joint = free_joint_of(self.model, name)
+        return object_pose(self.data, int(self.model.jnt_bodyid[joint]))
+
+    def place_object(self, name: str, position: ArrayLike,
+                     quaternion: ArrayLike | None = None) -> None:
+        """Put the free object ``name`` at ``position`` (3,), m, with ``quaternion`` (w, x, y,
+        z; default: its orientation now), at rest. Refused while a grasp holds it (release
+        it first); reset puts it back at its scene pose."""
+        joint = free_joint_of(self.model, name)
+        holding = [n for n, h in self._grasps.items()
+                   if h.grasp.object == name and self.data.eq_active[h.equality]]
+        if holding:
+            raise InvalidInputError(
+                f"object {name!r} is held (grasp {holding[0]!r}); release it before placing it")
+        place_free_body(self.model, self.data, joint, position, quaternion)
 
     def wrist_wrenches(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """External force (N) and torque (N m) on each tool, world frame, tared for its weight."""
@@ -505,12 +596,14 @@ class MujocoPlant:
         sensors += self._sensor_alpha * (data.sensordata - sensors)
 
     def _seat_held_object(self) -> None:
-        """Put each held object in the tools that grasp it and set the welds to its pose."""
-        if not self.scene.grasps:
+        """Put each object of a closed grasp in the tools that hold it and set the welds to
+        its pose (open grasps leave their objects at their scene poses)."""
+        closed = self.scene.closed_grasps
+        if not closed:
             return
         tips = {arm.prefix: self.data.site_xpos[arm.site].copy() for arm in self.arms}
-        for name in dict.fromkeys(g.object for g in self.scene.grasps):
-            grasps = [g for g in self.scene.grasps if g.object == name]
+        for name in dict.fromkeys(g.object for g in closed):
+            grasps = [g for g in closed if g.object == name]
             obj = self.model.body(name).id
             points = np.array([tips[f"{g.arm}/"] for g in grasps])
             offsets = np.array([self.model.site_pos[self.model.site(g.site).id]
@@ -523,21 +616,9 @@ class MujocoPlant:
             self.data.qpos[adr:adr + 3] = points.mean(axis=0) - centre
             self.data.qpos[adr + 3:adr + 7] = quat
         mujoco.mj_forward(self.model, self.data)
-        for weld in self.scene.grips:
-            self._set_weld_relpose(self.model.equality(weld).id)
+        for grasp in closed:
+            set_weld_relpose(self.model, self.data, self._grasps[grasp.weld].equality)
         mujoco.mj_forward(self.model, self.data)
-
-    def _set_weld_relpose(self, eq: int) -> None:
-        b1 = int(self.model.eq_obj1id[eq])
-        b2 = int(self.model.eq_obj2id[eq])
-        r1 = self.data.xmat[b1].reshape(3, 3)
-        self.model.eq_data[eq, 0:3] = 0.0
-        self.model.eq_data[eq, 3:6] = r1.T @ (self.data.xpos[b2] - self.data.xpos[b1])
-        inverse = np.empty(4)
-        mujoco.mju_negQuat(inverse, self.data.xquat[b1])
-        relative = np.empty(4)
-        mujoco.mju_mulQuat(relative, inverse, self.data.xquat[b2])
-        self.model.eq_data[eq, 6:10] = relative
 
     def _object_state(self) -> dict[str, Any]:
         if not self.scene.grips:

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from ._control import ImpedanceGains
 from ._person import PersonImpedance
 
-__all__ = ["ArmConfig", "Grasp", "Scene", "SceneObject"]
+__all__ = ["GRASP_TOLERANCE_M", "ArmConfig", "Grasp", "Scene", "SceneObject"]
 
 
 @dataclass(frozen=True)
@@ -101,18 +101,39 @@ class SceneObject:
     sites: tuple[tuple[str, tuple[float, float, float]], ...] = ()
 
 
+GRASP_TOLERANCE_M = 0.02
+"""Default largest distance, m, of the tool tip from the grasp site at which a grasp closes."""
+
+
 @dataclass(frozen=True)
 class Grasp:
-    """A weld of arm ``arm``'s tool to ``object``, with the tool tip at the object's ``site``."""
+    """A weld of arm ``arm``'s tool to ``object``, with the tool tip at the object's ``site``.
+
+    Attributes
+    ----------
+    arm, object, site : str
+        The holding arm, the held free body and the site on it the tool tip holds.
+    name : str
+        Name of the grasp and of its weld constraint ("": ``<arm>_grip``).
+    closed : bool
+        Whether the grasp holds from every reset on (seated in the tool); an open grasp is
+        closed at run time by :meth:`MujocoPlant.grasp`.
+    tolerance : float
+        Largest distance, m, of the tool tip from ``site`` at which :meth:`MujocoPlant.grasp`
+        closes the grasp.
+    """
 
     arm: str
     object: str
     site: str
+    name: str = ""
+    closed: bool = True
+    tolerance: float = GRASP_TOLERANCE_M
 
     @property
     def weld(self) -> str:
-        """Name of the weld constraint in the composed model."""
-        return f"{self.arm}_grip"
+        """Name of the grasp and of its weld constraint in the composed model."""
+        return self.name or f"{self.arm}_grip"
 
 
 @dataclass(frozen=True)
@@ -143,7 +164,8 @@ class Scene:
     objects, obstacles : tuple of SceneObject
         Bodies of the scene; obstacles are markers that do not collide.
     grasps : tuple of Grasp
-        Tool-to-object welds, re-seated on every reset.
+        Tool-to-object welds; the closed ones are re-seated on every reset, the open ones
+        close and open at run time.
     person : tuple of (str, value) or None
         Keyword arguments of the :class:`PersonImpedance` acting on the scene (arrays as
         nested tuples); see :meth:`make_person`.
@@ -178,8 +200,13 @@ class Scene:
 
     @property
     def grips(self) -> tuple[str, ...]:
-        """Names of the grasp welds."""
+        """Names of the grasp welds (the grasps' names)."""
         return tuple(grasp.weld for grasp in self.grasps)
+
+    @property
+    def closed_grasps(self) -> tuple[Grasp, ...]:
+        """The grasps that hold from every reset on."""
+        return tuple(grasp for grasp in self.grasps if grasp.closed)
 
     def rotation(self) -> NDArray[np.float64]:
         """The scene-wide tool orientation as a 3x3 rotation matrix (the arms' default)."""

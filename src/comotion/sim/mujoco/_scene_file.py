@@ -56,6 +56,9 @@ scene files in ``scenes/``. The format, with units (every angle in radians, ever
     arm = "left"
     object = "stick"
     site = "stick_left"
+    name = "left_grip"                     # optional, default "<arm>_grip"
+    closed = true                          # optional: false starts open (MujocoPlant.grasp)
+    tolerance = 0.02                       # optional: tool tip to site at grasp, m
 
     [person]                               # optional simulated person (PersonImpedance)
     site = "lid_person"
@@ -89,7 +92,7 @@ from ._compose import SHAPE_SIZES, compose
 from ._control import ImpedanceGains
 from ._files import MAX_MODEL_BYTES, MAX_SCENE_BYTES, checked_file, read_text, resolved
 from ._person import PersonImpedance
-from ._scene import ArmConfig, Grasp, Scene, SceneObject
+from ._scene import GRASP_TOLERANCE_M, ArmConfig, Grasp, Scene, SceneObject
 
 __all__ = ["BOUNDS", "SCENES", "list_scenes", "load_scene"]
 
@@ -116,6 +119,7 @@ BOUNDS: dict[str, tuple[float, float, str, bool]] = {
     "person_damping": (0.0, 1e3, "N s/m", False),
     "variability": (0.0, 1.0, "m", False),
     "timing_jitter": (0.0, 10.0, "s", False),
+    "tolerance": (0.0, 0.5, "m", True),  # a grasp's reach from the tool tip to its site
 }
 _MAX_ENTRIES = 10_000  # samples of a person's path, joints of an IK seed
 _MAX_NAME = 200  # characters of a name
@@ -213,6 +217,7 @@ def _parse_scene(path: Path, table: dict[str, Any], extra_paths: tuple[str, ...]
                     enumerate(_list("objects", table.get("objects", []))))
     grasps = tuple(_parse_grasp(i, g, names, {o.name for o in objects})
                    for i, g in enumerate(_list("grasps", table.get("grasps", []))))
+    _check_grasps(grasps)
     timestep = table.get("timestep")
     return Scene(
         name=path.stem,
@@ -298,13 +303,31 @@ def _parse_body(label: str, body: Any) -> SceneObject:
 def _parse_grasp(index: int, grasp: Any, arms: list[str], objects: set[str]) -> Grasp:
     label = f"grasps[{index}]"
     grasp = _table(label, grasp)
-    _known_keys(label, grasp, ("arm", "object", "site"))
+    _known_keys(label, grasp, ("arm", "object", "site", "name", "closed", "tolerance"))
     arm = _name(f"{label} arm", grasp.get("arm"))
     if arm not in arms:
         raise UnknownNameError(
             f"{label} names arm {arm!r}, but the scene has only the arm(s) {', '.join(arms)}")
     return Grasp(arm, _name(f"{label} object", grasp.get("object")),
-                 _name(f"{label} site", grasp.get("site")))
+                 _name(f"{label} site", grasp.get("site")),
+                 name=_name(f"{label} name", grasp["name"]) if "name" in grasp else "",
+                 closed=_bool(f"{label} closed", grasp.get("closed", True)),
+                 tolerance=_number(f"{label} tolerance",
+                                   grasp.get("tolerance", GRASP_TOLERANCE_M), "tolerance"))
+
+
+def _check_grasps(grasps: tuple[Grasp, ...]) -> None:
+    """Grasp names are distinct, and no arm holds two objects from the reset on."""
+    names = [g.weld for g in grasps]
+    if len(set(names)) != len(names):
+        raise InvalidInputError(
+            f"grasps must have distinct names (give two grasps of one arm a name), got {names}")
+    holders = [g.arm for g in grasps if g.closed]
+    for arm in dict.fromkeys(holders):
+        if holders.count(arm) > 1:
+            raise InvalidInputError(
+                f"arm {arm!r} has {holders.count(arm)} closed grasps; at most one may hold from "
+                "the reset on (set closed = false on the others)")
 
 
 def _parse_person(person: Any) -> tuple[tuple[str, Any], ...]:
