@@ -352,17 +352,19 @@ class MujocoPlant:
         """Whether grasp ``name`` holds its object now."""
         return bool(self.data.eq_active[lookup(self._grasps, name, self.scene.name).equality])
 
-    def grasp(self, name: str) -> float:
+    def grasp(self, name: str, tolerance: float | None = None) -> float:
         """Close grasp ``name``: its arm holds the object from now on at the relative pose
         measured now (the object is not moved). Returns the tool tip's distance from the
         grasp site, m.
 
         Refused (:class:`InvalidInputError`, nothing changes) before a reset, when the grasp is
         closed already, when its arm holds another object, and when the tool tip is farther
-        than the grasp's ``tolerance`` from the grasp site; an unknown name raises
-        :class:`UnknownNameError` listing the scene's grasps.
+        than ``tolerance`` (m; default: the grasp's own in the scene) from the grasp site; an
+        unknown name raises :class:`UnknownNameError` listing the scene's grasps.
         """
         handle = lookup(self._grasps, name, self.scene.name)
+        tolerance = (handle.grasp.tolerance if tolerance is None
+                     else check_positive("tolerance", tolerance))
         if not self._ready:
             raise InvalidInputError("reset(position) must be called before grasp(name)")
         arm = self.scene.arms[handle.arm].name
@@ -374,7 +376,6 @@ class MujocoPlant:
                 f"grasp {name!r}: arm {arm!r} holds {self._grasps[holding[0]].grasp.object!r} "
                 f"(grasp {holding[0]!r}); release it first")
         distance = tip_distance(self.data, handle, self.arms[handle.arm].site)
-        tolerance = handle.grasp.tolerance
         if distance > tolerance:
             raise InvalidInputError(
                 f"grasp {name!r}: the tool tip of arm {arm!r} is {1e3 * distance:.1f} mm from "

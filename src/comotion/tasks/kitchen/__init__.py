@@ -4,7 +4,8 @@ The robot puts the milk the person left on the table into the fridge and carries
 the person (``(and (at milk fridge) (has partner tray))``): stereo sightings of a head-eye
 model fill the object-location memory that grounds ``fridge`` and ``table``; the executive of
 :mod:`comotion.task` plans and commands the kitchen's skills (gaze-guided grasps judged on the
-true hand-object error, a putdown at a target drawn from the grounded cluster, the tray carried
+true hand-object error, a putdown at a target drawn from the grounded cluster, both by physics in
+the MuJoCo scene ``kitchen-hand`` (:class:`KitchenHand`), the tray carried
 in the MuJoCo scene ``kitchen`` with the simulated person by cooperative DMPs whose coupling G's
 ILC or K's Hebbian rule learns across episodes). What each episode does and every chosen number
 is in :class:`KitchenEpisodes`' module; the carry learners are :class:`ILCCarry` and
@@ -24,6 +25,7 @@ from ._domain import (
     kitchen_ontology,
     kitchen_task_domain,
 )
+from ._hand import HAND_SCENE, KitchenHand, PickResult
 from ._task import MOVED_EPISODE, TASK, KitchenTask, episodes_of, kitchen_media, run_episodes
 from ._world import (
     CARRY_LEARNERS,
@@ -42,6 +44,7 @@ __all__ = [
     "FAILURES",
     "GOAL",
     "HANDLES",
+    "HAND_SCENE",
     "KITCHEN_REGIONS",
     "MOVED_EPISODE",
     "NECK",
@@ -55,7 +58,9 @@ __all__ = [
     "KitchenConfig",
     "KitchenEpisode",
     "KitchenEpisodes",
+    "KitchenHand",
     "KitchenTask",
+    "PickResult",
     "arm_view",
     "episodes_of",
     "kitchen_action_table",

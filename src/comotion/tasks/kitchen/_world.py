@@ -27,13 +27,17 @@ What an episode does (:class:`KitchenEpisodes`):
    forced) the person moves the milk again after that glance, so the pickup finds nothing at the
    commanded position: the skill re-localises the milk (``object_not_found`` with the new
    sighting) and the executive re-plans.
-3. ``pickup milk``: the head fixates the object (a fused stereo sighting) and the hand servos
-   onto that estimate, with a residual hand error of ``hand_sigma`` per axis; the grasp
-   succeeds only if the TRUE hand-object error is within ``grasp_tolerance``; then the milk is
-   attached kinematically (held: it leaves the scene until the putdown). ``putdown milk
-   fridge``: the target is drawn from the grounded cluster by the executive; the milk is
-   released there with the hand's error, comes to rest on the support surface under it, and
-   the head sees it there.
+3. ``pickup milk``: the head fixates the object (a fused stereo sighting) and the robot's right
+   arm sends its tool onto that estimate in the MuJoCo scene ``kitchen-hand``
+   (:class:`~comotion.tasks.kitchen.KitchenHand`: the platform drives up to the table, the milk
+   stands at its TRUE pose, the tool approaches horizontally); the grasp closes
+   (:meth:`~comotion.sim.mujoco.MujocoPlant.grasp`) only if the TRUE distance of the tool tip
+   from the milk's centre is within ``grasp_tolerance``, else the step fails with
+   ``grasp_missed``. ``putdown milk fridge``: the target is drawn from the grounded cluster by
+   the executive; the platform drives up to it, the arm carries the milk in above the target,
+   lowers it until the support takes its weight, releases it, and the milk's TRUE resting pose
+   is where physics leaves it (a target over no shelf lets it fall, and the episode fails as
+   misplaced); the head sees it there.
 4. ``pickup tray``: both hands approach the two handles under gaze selection with task acuity
    (V4's kinematic simulation, :func:`comotion.sim.gaze_scene.run_pouring_trial`, its 3-DOF
    arms placed at the LWR shoulders and the handles as its two targets); it succeeds only if
@@ -55,8 +59,8 @@ Chosen, not given: every geometry number (the scene file), the demonstrated carr
 from z = 0.80 m up to 0.95 m and 10 cm towards the person in ``carry_s``), the person's
 wanted extra shift (10 cm in x, 8 cm in y), c = 0.1 m/N, c2 = 0.3 s, Q = 0.99, L = 1, the
 stereo head's pixel noise (0.5 px) and joint noise (0.1 deg), the fused sighting (up to 16
-localisations until the largest standard deviation is <= 20 mm), the hand's placement error
-(3 mm per axis after visual servoing), the grasp tolerance 25 mm, the task acuity 5 mm, up to
+localisations until the largest standard deviation is <= 20 mm), the grasp tolerance 25 mm
+(the hand's own numbers: :class:`~comotion.tasks.kitchen.KitchenHand`), the task acuity 5 mm, up to
 5 re-plans, the reach 8 cm (a sighting further than that from the object finds nothing), the
 force limit 60 N, and 6 exploration moves per object (pickup and putdown pairs): the smallest
 number at which the grounded ``table`` covers at least 99 % of random table placements (over the
@@ -87,6 +91,7 @@ from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome
 from ...validation import check_choice, check_int, check_number, check_probability
 from ._carry import CarryLearner, CarryPath, HebbianCarry, ILCCarry, run_carry
 from ._domain import GOAL, kitchen_action_table, kitchen_executive, kitchen_ontology
+from ._hand import KitchenHand
 
 __all__ = ["CARRY_LEARNERS", "HANDLES", "KITCHEN_REGIONS", "NECK", "SCENE", "KitchenConfig",
            "KitchenEpisode", "KitchenEpisodes", "uniform_common_sense"]
@@ -111,6 +116,7 @@ PERSON_SITE = np.array([0.15, 0.0, 0.0])  # tray frame, m
 STRATEGIES = ("acuity", "entropy")
 CARRY_LEARNERS = ("ilc", "hebbian")  # G's ILC of F_c, K's Hebbian interaction learning
 CONTROL_DT = 0.005  # the MujocoPlant's control period (10 physics steps of 0.5 ms), s
+MILK = "milk"  # the object the hand picks and places by physics (scene kitchen-hand)
 
 
 @dataclass(frozen=True)
@@ -140,7 +146,6 @@ class KitchenConfig:
     n_weights: int = 30
     pixel_sigma: float = 0.5
     head_joint_sigma: float = math.radians(0.1)
-    hand_sigma: float = 0.003
     grasp_tolerance: float = 0.025
     reach: float = 0.08
     force_limit: float = 60.0
@@ -159,7 +164,7 @@ class KitchenConfig:
         check_int("max_looks", self.max_looks, minimum=1)
         check_int("max_replans", self.max_replans, minimum=0)
         check_probability("move_probability", self.move_probability)
-        for name in ("acuity", "carry_s", "hold_s", "c", "c2", "l", "pixel_sigma", "hand_sigma",
+        for name in ("acuity", "carry_s", "hold_s", "c", "c2", "l", "pixel_sigma",
                      "grasp_tolerance", "reach", "force_limit", "person_stiffness",
                      "sighting_sigma", "hebbian_mass"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
@@ -259,6 +264,7 @@ class KitchenEpisodes:
         if not math.isclose(float(getattr(plant, "dt", CONTROL_DT)), CONTROL_DT):
             raise InvalidInputError(f"plant must run at dt = {CONTROL_DT} s, got {plant.dt}")
         self.plant, self.person = plant, person
+        self.hand = KitchenHand()
         self.world = {label: KITCHEN_REGIONS["fridge" if p > 0.5 else "table"].sample(rng)
                       for label, p in EXPLORED.items()}
         self.world["tray"] = TRAY_ORIGIN.copy()
@@ -369,17 +375,19 @@ class KitchenEpisodes:
                                "nothing at the commanded position; looked again")
         if item.name == "tray":
             return self._pickup_tray(hand.name)
-        # fixate object and hand, servo the hand onto the object's estimate
+        if item.name != MILK:
+            raise InvalidInputError(f"the kitchen's hand picks up only the {MILK}, not "
+                                    f"{item.name!r}")
+        # fixate the object, send the tool to the estimate: physics grasps or refuses
         estimate, _ = self.localise(true)
-        hand_error = self.rng.normal(0.0, self.config.hand_sigma, 3)
         self._episode["head"] += 2
-        error = float(np.linalg.norm(estimate + hand_error - true))
-        self._episode["grasps"].append(error)
-        if error > self.config.grasp_tolerance:
-            return StepOutcome("grasp_missed", (self.sight(item.name),),
-                               f"true grasp error {1e3 * error:.1f} mm")
+        picked = self.hand.pick(true, estimate, self.config.grasp_tolerance)
+        self._episode["grasps"].append(picked.error)
+        text = f"true grasp error {1e3 * picked.error:.1f} mm"
+        if not picked.grasped:
+            return StepOutcome("grasp_missed", (self.sight(item.name),), text)
         self.held[hand.name] = item.name
-        return StepOutcome(None, (), f"true grasp error {1e3 * error:.1f} mm")
+        return StepOutcome(None, (), text)
 
     def _pickup_tray(self, hand: str) -> StepOutcome:
         c = self.config
@@ -402,11 +410,12 @@ class KitchenEpisodes:
 
     def _putdown(self, call: SkillCall) -> StepOutcome:
         item, place, hand = (call.parameter(k) for k in ("item", "location", "hand"))
-        self.held.pop(hand.name, None)
         if place.position is None:
             raise InvalidInputError(f"putdown of {item.name!r} needs a target position")
-        target = place.position + self.rng.normal(0.0, self.config.hand_sigma, 3)
-        self.world[item.name] = _rest_on_support(target)
+        if not self.hand.holding:
+            raise InvalidInputError(f"putdown of {item.name!r}: the hand holds nothing")
+        self.held.pop(hand.name, None)
+        self.world[item.name] = self.hand.place(place.position)
         self._episode["head"] += 1
         return StepOutcome(None, (self.sight(item.name),))
 
@@ -496,12 +505,3 @@ class KitchenEpisodes:
             if np.linalg.norm(candidate - position) > 2 * self.config.reach:
                 return candidate
 
-
-def _rest_on_support(target: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Where an object released at ``target`` comes to rest: on the nearest support height of
-    a region under it (in x-y); a release over no support leaves it at ``target``."""
-    heights = [h for region in KITCHEN_REGIONS.values() for h in region.heights
-               if region.contains(np.r_[target[:2], h])]
-    if not heights:
-        return target
-    return np.r_[target[:2], min(heights, key=lambda h: abs(h - target[2]))]

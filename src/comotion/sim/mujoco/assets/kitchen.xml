@@ -4,26 +4,15 @@
      handles on the near side (held by the arms) and one on the far side (held by the simulated
      person). The robot's active stereo head is kinematic (comotion.gaze.HeadEye, neck joints at
      (0.1, 0, 1.35) m); the marker "head" only shows where it is. Table I objects are visual only:
-     the skills move them kinematically (they are attached to a hand while held). -->
+     the skills move them kinematically; the milk's pickup and putdown run in the scene
+     kitchen-hand, whose stage includes the same furniture (_kitchen_furniture.xml). -->
 <mujoco model="kitchen">
   <include file="_world.xml"/>
   <worldbody>
     <geom name="stand" type="box" pos="0.1 0 0.34" size="0.1 0.55 0.34" rgba="0.3 0.3 0.35 1"/>
     <geom name="head" type="sphere" pos="0.1 0 1.35" size="0.09" contype="0" conaffinity="0"
           rgba="0.25 0.25 0.3 1"/>
-    <!-- table top at 0.70 m, x 0.55-1.25 m, y -0.6-0.6 m -->
-    <geom name="table_top" type="box" pos="0.9 0 0.35" size="0.35 0.6 0.35"
-          rgba="0.55 0.4 0.25 1"/>
-    <!-- fridge: x 1.30-1.80 m, y -1.15-(-0.65) m; shelves at 0.48, 0.83, 1.18 m -->
-    <body name="fridge" pos="1.55 -0.9 0.0">
-      <geom name="fridge_back" type="box" pos="0.24 0 0.75" size="0.01 0.25 0.75" rgba="0.9 0.9 0.92 1"/>
-      <geom name="fridge_left" type="box" pos="0 0.24 0.75" size="0.25 0.01 0.75" rgba="0.9 0.9 0.92 1"/>
-      <geom name="fridge_right" type="box" pos="0 -0.24 0.75" size="0.25 0.01 0.75" rgba="0.9 0.9 0.92 1"/>
-      <geom name="fridge_top" type="box" pos="0 0 1.49" size="0.25 0.25 0.01" rgba="0.9 0.9 0.92 1"/>
-      <geom name="shelf_low" type="box" pos="0 0 0.47" size="0.24 0.24 0.01" rgba="0.8 0.85 0.9 1"/>
-      <geom name="shelf_mid" type="box" pos="0 0 0.82" size="0.24 0.24 0.01" rgba="0.8 0.85 0.9 1"/>
-      <geom name="shelf_high" type="box" pos="0 0 1.17" size="0.24 0.24 0.01" rgba="0.8 0.85 0.9 1"/>
-    </body>
+    <include file="_kitchen_furniture.xml"/>
     <!-- tray: plate 0.30 x 0.80 x 0.012 m; the arms hold the near corners, the person the far
          edge (sites in the tray frame) -->
     <body name="tray" pos="0.85 0 0.80">
