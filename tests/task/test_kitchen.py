@@ -156,10 +156,10 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
     assert data["episodes"][0]["plan"]
     assert data["goal"] == "(and (at milk fridge) (has partner tray))"
     assert data["episodes"][0]["failure"] is None or data["failures"]
-    if gl_available():  # key frames of the carry and its video, through the render package
-        assert (tmp_path / "keyframes.png").read_bytes()[:4] == b"\x89PNG"
-        assert (tmp_path / "last_epoch.webm").stat().st_size > 1000
-        assert f"wrote {tmp_path / 'keyframes.png'}" in out
+    if gl_available():  # key frames and the video of the episode (test_kitchen_media.py)
+        assert (tmp_path / "episode_1_keyframes.png").read_bytes()[:4] == b"\x89PNG"
+        assert (tmp_path / "episode_1.mp4").stat().st_size > 1000
+        assert f"wrote {tmp_path / 'episode_1.mp4'}" in out
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2", "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["episodes"][0]["plan"] == data["episodes"][0]["plan"]  # same seed, same run

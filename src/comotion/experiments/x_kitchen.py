@@ -167,7 +167,8 @@ def run(params: XKitchenParams, ctx: RunContext) -> ExperimentResult:
     seed = int(ctx.rng.integers(2**31))
     series = _series(config, params.episodes, seed, ctx)
     main = _summary(series)
-    media = kitchen_media(series[0], config, seed) if params.video else {}
+    media = (kitchen_media(series[0], config, seed, video_formats=("webm", "mp4"))
+             if params.video else {})
     n = params.ablation_episodes
     ablations = {
         "gaze_entropy": _summary(_series(replace(config, gaze_strategy="entropy"), n, seed,

@@ -56,6 +56,7 @@ CLEARANCE = 0.02  # m above the target the milk is carried in
 DESCENT_SPEED = 0.1  # m/s
 MAX_DESCENT = 0.06  # m below the carrying height
 SETTLE_S = 1.0
+FRAME_PERIODS = 8  # control periods per recorded state: 25 frames per second of simulated time
 SEAT_SLACK = 1e-3  # m: the re-seated milk is where it was held (up to rounding)
 CONTROL_DT = 0.005  # s
 
@@ -101,6 +102,22 @@ class KitchenHand:
         self._weight = float(model.body_subtreemass[model.body("milk").id]
                              * np.linalg.norm(model.opt.gravity))
         self._held: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._periods = 0
+        self.states: list[NDArray[np.float64]] = []
+        """The scene's state (joint positions, then the furniture's position) every
+        :data:`FRAME_PERIODS` control periods since :meth:`start_recording`, for pictures."""
+
+    def start_recording(self) -> None:
+        """Forget the recorded states (an episode starts)."""
+        self.states = []
+        self._periods = 0
+
+    def restore(self, state: NDArray[np.float64]) -> None:
+        """Put the scene in a recorded state (kinematics only), e.g. to draw it."""
+        nq = self.plant.model.nq
+        self.plant.data.qpos[:] = state[:nq]
+        self.plant.data.mocap_pos[self._mocap] = state[nq:nq + 3]
+        mujoco.mj_forward(self.plant.model, self.plant.data)
 
     @property
     def holding(self) -> bool:
@@ -199,4 +216,8 @@ class KitchenHand:
                 return
 
     def _step(self, command: NDArray[np.float64]) -> Measurement:
-        return self.plant.step([command])
+        measurement = self.plant.step([command])
+        if self._periods % FRAME_PERIODS == 0:
+            self.states.append(np.r_[self.plant.data.qpos, self.plant.data.mocap_pos[self._mocap]])
+        self._periods += 1
+        return measurement

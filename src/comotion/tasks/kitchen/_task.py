@@ -8,12 +8,14 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...sim.mujoco import MujocoPlant
 from ...spatial import Ontology
 from ...task import Task, TaskDomain, TaskEpisode, episode_failure
-from ...validation import check_int
+from ...validation import check_choice, check_int
 from ._domain import FAILURES, GOAL, kitchen_domain, kitchen_ontology
+from ._hand import CONTROL_DT, FRAME_PERIODS, KitchenHand
 from ._world import EXPLORED, KITCHEN_REGIONS, SCENE, KitchenConfig, KitchenEpisode, KitchenEpisodes
 
 __all__ = ["MOVED_EPISODE", "TASK", "KitchenTask", "episodes_of", "kitchen_media",
@@ -43,26 +45,85 @@ def run_episodes(config: KitchenConfig, n: int, seed: int, *,
     return list(episodes_of(seeded_runner(config, seed), n, goal))
 
 
-def kitchen_media(episodes: Sequence[KitchenEpisode], config: KitchenConfig, seed: int
-                  ) -> dict[str, bytes]:
-    """Key frames of the first and last episode's carry and a video of the last (GL only;
-    none when no carry ran). The replay's person follows the episodes' path with a new draw
-    of their deviation."""
-    from ...render import Camera, gl_available, render_epochs
+KEYFRAMES = 3
+"""Key frames of each part of a shown episode (the milk's skills, the carry)."""
+FRAME_SIZE = (320, 240)  # width, height of a frame, pixels
+HAND_CAMERA = (0.8, -0.4, 0.85), 2.0, 35.0, -35.0  # lookat (m), distance (m), az, el (deg)
+CARRY_CAMERA = (1.0, -0.35, 0.85), 2.8, -50.0, -28.0
 
-    carried = [(i + 1, e.carry_commands) for i, e in enumerate(episodes)
-               if e.carry_commands is not None]
-    if not gl_available() or not carried:
+
+def kitchen_media(episodes: Sequence[KitchenEpisode], config: KitchenConfig, seed: int, *,
+                  video_formats: Sequence[str] = ("mp4",)) -> dict[str, bytes]:
+    """Key frames (PNG) and a video of the first and last episode (GL only; none without):
+    the milk's pickup and putdown, drawn from the states the scene ``kitchen-hand`` recorded,
+    then the tray carry, its commands replayed in the scene ``kitchen`` (the replay's person
+    follows the episodes' path with a new draw of their deviation).
+
+    ``episode_<k>_keyframes.png`` holds :data:`KEYFRAMES` frames of each part side by side,
+    ``episode_<k>.<format>`` the episode at 25 frames per second of simulated time, in each of
+    ``video_formats`` (``"mp4"``: H.264, ``"webm"``: VP9, which every browser build plays).
+    """
+    from ...render import VIDEO_FORMATS, gl_available
+
+    formats = [check_choice("video_formats entries", f, tuple(VIDEO_FORMATS))
+               for f in video_formats]
+    if not gl_available() or not episodes:
         return {}
-    shown = [carried[0], carried[-1]] if len(carried) > 1 else carried
+    shown = sorted({0, len(episodes) - 1})
     rng = np.random.default_rng(seed)
+    media: dict[str, bytes] = {}
+    parts = {i: (_hand_frames(episodes[i], f"episode {i + 1}"),
+                 _carry_frames(episodes[i], f"episode {i + 1}", config, rng)) for i in shown}
+    for i, (hand, carry) in parts.items():
+        media.update(_episode_media(f"episode_{i + 1}", hand, carry, formats))
+    return media
 
-    def plant() -> MujocoPlant:
-        return MujocoPlant(SCENE, person=KitchenEpisodes.make_person(config, rng))
 
-    return render_epochs(plant, [c for _, c in shown],
-                         labels=[f"episode {i}" for i, _ in shown],
-                         camera=Camera((1.0, -0.35, 0.85), 2.8, -50.0, -28.0))
+def _hand_frames(episode: KitchenEpisode, label: str) -> list[NDArray[np.uint8]]:
+    """The milk's skills of ``episode``, one frame per recorded state."""
+    from ...render import Camera, Renderer
+
+    if episode.hand_states is None:
+        return []
+    hand = KitchenHand()
+    step = FRAME_PERIODS * CONTROL_DT
+    frames = []
+    with Renderer(hand.plant.model, width=FRAME_SIZE[0], height=FRAME_SIZE[1], shadows=False,
+                  camera=Camera(*HAND_CAMERA)) as renderer:
+        for k, state in enumerate(episode.hand_states):
+            hand.restore(state)
+            frames.append(renderer.render(hand.plant.data,
+                                          label=f"{label}  milk  t = {k * step:.2f} s"))
+    return frames
+
+
+def _carry_frames(episode: KitchenEpisode, label: str, config: KitchenConfig,
+                  rng: np.random.Generator) -> list[NDArray[np.uint8]]:
+    """The tray carry of ``episode`` replayed, one frame every :data:`FRAME_PERIODS`."""
+    from ...render import Camera, Renderer, replay
+
+    commands = episode.carry_commands
+    if commands is None:
+        return []
+    plant = MujocoPlant(SCENE, person=KitchenEpisodes.make_person(config, rng))
+    with Renderer(plant.model, width=FRAME_SIZE[0], height=FRAME_SIZE[1], shadows=False,
+                  camera=Camera(*CARRY_CAMERA)) as renderer:
+        return replay(plant, commands, renderer, samples=range(0, len(commands), FRAME_PERIODS),
+                      label=f"{label}  carry")
+
+
+def _episode_media(stem: str, hand: list[NDArray[np.uint8]], carry: list[NDArray[np.uint8]],
+                   formats: Sequence[str]) -> dict[str, bytes]:
+    from ...render import encode_png, encode_video, grid
+
+    frames = hand + carry
+    if not frames:
+        return {}
+    keys = [part[int(k)] for part in (hand, carry) if part
+            for k in np.round(np.linspace(0, len(part) - 1, KEYFRAMES))]
+    fps = 1.0 / (FRAME_PERIODS * CONTROL_DT)
+    return {f"{stem}_keyframes.png": encode_png(grid([keys])),
+            **{f"{stem}.{f}": encode_video(frames, fps=fps, video_format=f) for f in formats}}
 
 
 _OPTIONS = ("carry_learner", "carry_s", "move_probability")

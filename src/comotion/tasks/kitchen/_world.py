@@ -199,6 +199,10 @@ class KitchenEpisode:
         The tools' commanded positions of the last carry, m (row 0: the start), for a replay.
     handle_errors : tuple of float
         TRUE hand-handle errors of the tray grasps (two per attempt), m.
+    hand_states : ndarray or None
+        States of the scene ``kitchen-hand`` during the episode's milk skills (rows of
+        :attr:`KitchenHand.states`, 25 per second of simulated time), for pictures (None: no
+        milk skill ran).
     acuity_silenced : tuple of float
         Fraction of the tray approaches' time steps at which the task acuity silenced the hands
         and the handles (saliency 0: uncertainty radius within the acuity), mean over the two
@@ -218,6 +222,7 @@ class KitchenEpisode:
     carry_commands: NDArray[np.float64] | None = None
     handle_errors: tuple[float, ...] = ()
     acuity_silenced: tuple[float, float] = (math.nan, math.nan)
+    hand_states: NDArray[np.float64] | None = None
 
 
 def uniform_common_sense(common_sense: CommonSense) -> CommonSense:
@@ -459,6 +464,7 @@ class KitchenEpisodes:
                  else bool(move_milk))
         if moved:
             self.world["milk"] = self._moved(self.world["milk"])
+        self.hand.start_recording()
         self._episode = {"head": len(seen), "grasps": [], "handles": [], "silenced": [],
                          "wrench_rms": math.nan,
                          "wrench_peak": math.nan, "tray_error": math.nan,
@@ -474,7 +480,8 @@ class KitchenEpisodes:
                               e["head"], tuple(e["grasps"]), e["wrench_rms"], e["wrench_peak"],
                               e["tray_error"], self.world.get("milk", np.full(3, math.nan)).copy(),
                               e["commands"],
-                              tuple(e["handles"]), silenced)
+                              tuple(e["handles"]), silenced,
+                              np.array(self.hand.states) if self.hand.states else None)
 
     def grounding_report(self) -> dict[str, Any]:
         """How the executive's grounding relates to the true kitchen (for the ablations), with
