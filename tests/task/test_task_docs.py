@@ -25,5 +25,6 @@ def test_the_executive_example_re_plans_and_reaches_its_goal(capsys):
 def test_a_task_written_outside_comotion_runs_its_own_goal(capsys):
     exec(compile(block_after('<a id="write-your-own-task"></a>'), str(TASK_MD), "exec"), {})
     lines = capsys.readouterr().out.splitlines()
-    plan = "['carry apple basket crate', 'carry pear basket crate']"
-    assert lines == [f"True 0 {plan}", f"True 1 {plan}", f"True 0 {plan}"]
+    both = "['carry apple basket crate', 'carry pear basket crate']"
+    pear = "['carry pear basket crate']"  # re-planned after the apple landed bruised
+    assert lines == [f"True 1 {pear}", f"True 1 {pear}", f"True 0 {both}"]

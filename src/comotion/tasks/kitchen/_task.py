@@ -106,6 +106,8 @@ def _carry_frames(episode: KitchenEpisode, label: str, config: KitchenConfig,
     if commands is None:
         return []
     plant = MujocoPlant(SCENE, person=KitchenEpisodes.make_person(config, rng))
+    if np.all(np.isfinite(episode.milk_position)):  # drawn where the episode left it
+        plant.model.body_pos[plant.model.body("milk").id] = episode.milk_position
     with Renderer(plant.model, width=FRAME_SIZE[0], height=FRAME_SIZE[1], shadows=False,
                   camera=Camera(*CARRY_CAMERA)) as renderer:
         return replay(plant, commands, renderer, samples=range(0, len(commands), FRAME_PERIODS),
