@@ -13,14 +13,14 @@ from comotion.cli import main
 def test_scenes_are_listed(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["sim", "scenes", "--json"]) == 0
     names = [s["name"] for s in json.loads(capsys.readouterr().out)["scenes"]]
-    assert names == ["kitchen", "lid", "obstacles", "stick", "table-contact"]
+    assert names == ["kitchen", "kitchen-hand", "lid", "obstacles", "stick", "table-contact"]
 
 
 def test_unknown_scene_exits_2_with_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["sim", "serve", "--scene", "garage", "--port", "0"]) == 2
     err = capsys.readouterr().err
-    assert err == ("comotion: error: unknown scene 'garage'; known scenes: kitchen, lid, "
-                   "obstacles, stick, table-contact\n")
+    assert err == ("comotion: error: unknown scene 'garage'; known scenes: kitchen, "
+                   "kitchen-hand, lid, obstacles, stick, table-contact\n")
 
 
 @pytest.mark.network
