@@ -9,8 +9,9 @@
 - Episode: one :meth:`Executive.run` on fake skills (kinematic, no physics) for the same goal,
   without and with one failed grasp (a re-plan), and the grounding alone (mixture reduction
   and symbol assignment), which every episode starts with.
-- Kitchen: one whole X-kitchen episode in-process (stereo sightings, gaze-guided tray approach,
-  MuJoCo carry with the person and the ILC update), beside the real time of the carried motion
+- Kitchen: one whole X-kitchen episode in-process (stereo sightings, the milk's pickup and
+  putdown in MuJoCo, gaze-guided tray approach, MuJoCo carry with the person and the ILC
+  update), beside the real time of the carried motion
   (the episode is faster than real time when the ratio is above 1).
 - Hebbian carry: one carry of K's learner beside one of G's ILC (same plant, person, path).
 """

@@ -2,9 +2,10 @@
 
 The central executive grounds ``fridge`` and ``table`` in what the stereo head saw during
 exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the skills of
-the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided
-grasps judged on the TRUE hand-object error, a putdown at a target drawn from the grounded
-cluster, and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
+the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): the milk
+grasped at its stereo estimate and put down at a target drawn from the grounded cluster by the
+right arm in MuJoCo (the grasp refused beyond its tolerance of the TRUE milk, the milk resting
+where physics leaves it), and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
 coupling term G's ILC learns across episodes. The person leaves the milk on the table before
 every episode and, in the second episode and at random in others, moves it again after the
 robot's first glance; the executive notices at the pickup and re-plans.
