@@ -5,10 +5,11 @@ exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps a
 the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): the milk
 grasped at its stereo estimate and put down at a target drawn from the grounded cluster by the
 right arm in MuJoCo (the grasp refused beyond its tolerance of the TRUE milk, the milk resting
-where physics leaves it), and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
-coupling term G's ILC learns across episodes. The person leaves the milk on the table before
-every episode and, in the second episode and at random in others, moves it again after the
-robot's first glance; the executive notices at the pickup and re-plans.
+where physics leaves it), and the tray carried with the simulated person in MuJoCo by
+cooperative DMPs whose coupling term G's ILC learns across episodes. The person leaves the
+milk on the table before every episode and, in the second episode and at random in others,
+moves it again after the robot's first glance; the executive notices at the pickup and
+re-plans.
 
 Ablations in the same run, each with its own seeded episodes from the same seed: gaze by plain
 entropy (no task acuity), no coupling learning (F_c stays zero), no common sense (uniform P_L:

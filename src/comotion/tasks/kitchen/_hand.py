@@ -10,17 +10,17 @@ changes nothing under gravity). Each skill drives so that the point it aims at l
 scene frame by ``d``.
 
 - :meth:`KitchenHand.pick`: the milk stands where the kitchen says (its true pose), the arm
-  moves its tool horizontally from :data:`APPROACH` m behind the aimed point (the estimate
-  plus the hand's servo error) onto it, and :meth:`MujocoPlant.grasp` closes or refuses the
-  grasp on the TRUE distance of the tool tip from the milk's centre; a held milk is lifted
-  :data:`LIFT` m.
+  moves its tool horizontally from :data:`APPROACH` m behind the aimed point (the stereo
+  estimate) onto it, tracking it within the impedance controller's few millimetres, and
+  :meth:`MujocoPlant.grasp` closes or refuses the grasp on the TRUE distance of the tool tip
+  from the milk's centre; a held milk is lifted :data:`LIFT` m.
 - :meth:`KitchenHand.place`: the platform drives to the target with the milk held; the scene
   restarts where the drive ends, the arm :data:`APPROACH` m before the target and the milk in
-  the tool at the relative pose it was held in (measured at the end of the pickup), and the
-  tool moves in at :data:`CLEARANCE` m above the target, lowers at :data:`DESCENT_SPEED` until the support
-  takes half the milk's weight off the wrist (or :data:`MAX_DESCENT` m), releases it and
-  backs off; the milk's resting pose after :data:`SETTLE_S` s is the physics' (a target over
-  no shelf lets it fall to the shelf below or the floor).
+  the tool at the relative pose it was held in (measured at the end of the pickup). The tool
+  moves in at :data:`CLEARANCE` m above the target and lowers at :data:`DESCENT_SPEED` until
+  the support takes half the milk's weight off the wrist (or :data:`MAX_DESCENT` m), releases
+  it and backs off; the milk's resting pose after :data:`SETTLE_S` s is the physics' (a target
+  over no shelf lets it fall to the shelf below or the floor).
 
 The arm's links do not collide with the furniture (its collision class; the milk does), so the
 arm reaches into the fridge without modelling its own contacts there.
