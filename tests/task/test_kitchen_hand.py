@@ -68,7 +68,7 @@ def test_a_grasp_aimed_beside_the_milk_is_refused(hand: KitchenHand) -> None:
         "'milk_grasp' of 'milk', farther than the grasp tolerance 25.0 mm")
     assert not hand.holding
     # the milk still stands where it stood
-    standing = hand.plant.object_pose("milk")[0] + hand._drive
+    standing = hand.plant.object_pose("milk")[0] + hand.drive
     np.testing.assert_allclose(standing, true, atol=REST_TOLERANCE_M)
     with pytest.raises(ValueError, match="^the hand holds no milk to put down$"):
         hand.place(np.array([1.55, -0.9, 0.88]))

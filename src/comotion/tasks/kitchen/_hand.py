@@ -120,6 +120,12 @@ class KitchenHand:
         mujoco.mj_forward(self.plant.model, self.plant.data)
 
     @property
+    def drive(self) -> NDArray[np.float64]:
+        """Where the platform stands now (its displacement in the kitchen frame, m): a scene
+        position plus this is a kitchen position."""
+        return self._drive.copy()
+
+    @property
     def holding(self) -> bool:
         """Whether the hand holds the milk (from a pickup until the putdown)."""
         return self._held is not None
