@@ -2,12 +2,14 @@
 
 The central executive grounds ``fridge`` and ``table`` in what the stereo head saw during
 exploration, plans ``(at milk fridge) (has partner tray)``, and runs its steps as the skills of
-the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): gaze-guided
-grasps judged on the TRUE hand-object error, a putdown at a target drawn from the grounded
-cluster, and the tray carried with the simulated person in MuJoCo by cooperative DMPs whose
-coupling term G's ILC learns across episodes. The person leaves the milk on the table before
-every episode and, in the second episode and at random in others, moves it again after the
-robot's first glance; the executive notices at the pickup and re-plans.
+the kitchen task, :mod:`comotion.tasks.kitchen` (this module only measures it): the milk
+grasped at its stereo estimate and put down at a target drawn from the grounded cluster by the
+right arm in MuJoCo (the grasp refused beyond its tolerance of the TRUE milk, the milk resting
+where physics leaves it), and the tray carried with the simulated person in MuJoCo by
+cooperative DMPs whose coupling term G's ILC learns across episodes. The person leaves the
+milk on the table before every episode and, in the second episode and at random in others,
+moves it again after the robot's first glance; the executive notices at the pickup and
+re-plans.
 
 Ablations in the same run, each with its own seeded episodes from the same seed: gaze by plain
 entropy (no task acuity), no coupling learning (F_c stays zero), no common sense (uniform P_L:
@@ -167,7 +169,8 @@ def run(params: XKitchenParams, ctx: RunContext) -> ExperimentResult:
     seed = int(ctx.rng.integers(2**31))
     series = _series(config, params.episodes, seed, ctx)
     main = _summary(series)
-    media = kitchen_media(series[0], config, seed) if params.video else {}
+    media = (kitchen_media(series[0], config, seed, video_formats=("webm", "mp4"))
+             if params.video else {})
     n = params.ablation_episodes
     ablations = {
         "gaze_entropy": _summary(_series(replace(config, gaze_strategy="entropy"), n, seed,
