@@ -213,7 +213,11 @@ def test_one_surface_and_stacked_shelves_still_merge_into_one(seed, method):
     table = np.c_[grid.reshape(-1, 2) + rng.uniform(-0.04, 0.04, (grid.size // 2, 2)),
                   np.full(grid.size // 2, 0.75) + rng.normal(0, 0.01, grid.size // 2)]
     assert reduce(observations(table), method, n_components=1, surfaces=FLOOR).n_components == 1
-    shelves = np.concatenate([surface(rng, 12, (1.4, 1.7), (-1.0, -0.7), h)
+    # each shelf a jittered 4 x 4 grid (0.1 m apart): no stretch on a shelf is wider than the gap
+    shelf = np.stack(np.meshgrid(np.arange(1.4, 1.75, 0.1), np.arange(-1.0, -0.65, 0.1)), -1)
+    shelf = shelf.reshape(-1, 2)
+    shelves = np.concatenate([np.c_[shelf + rng.uniform(-0.04, 0.04, shelf.shape),
+                                    np.full(len(shelf), h) + rng.normal(0, 0.005, len(shelf))]
                               for h in (0.53, 0.88, 1.23)])
     reduced = reduce(observations(shelves), method, n_components=1, surfaces=FLOOR)
     assert reduced.n_components == 1
