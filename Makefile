@@ -26,18 +26,25 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 # uv uses the machine's python3 and never downloads an interpreter of its own.
 export UV_PYTHON_DOWNLOADS := never
+# robosuite's two-arm tasks need MuJoCo 3 (< 3.10) and numpy < 2, which the main lock's MuJoCo 4
+# and numpy 2 exclude: they get a venv and a lock of their own (docs/robosuite.md).
+RS_VENV := .venv-robosuite
+RS_BIN := $(RS_VENV)/bin
+RS_STAMP := $(RS_VENV)/.installed-robosuite
+RS_NUMBA_CACHE := $(CURDIR)/.numba-cache-robosuite/$(KERNEL_DIGEST)
 LOCK := $(UV) pip compile --quiet pyproject.toml --universal --python-version 3.11 --generate-hashes
 
-.PHONY: demo test test-latest test-lowest bench lint lock clean help
+.PHONY: demo test test-latest test-lowest bench lint lock clean help $(RS_VENV)
 
 help:
 	@echo "make demo   - set up .venv and run 'comotion reproduce --quick' (report in ./comotion-report)"
-	@echo "make test   - set up .venv and run the test suite"
+	@echo "make test   - set up .venv and .venv-robosuite and run the test suite in both"
 	@echo "make bench  - run the benchmarks side by side with peer libraries"
 	@echo "make lint   - ruff check"
 	@echo "make lock   - refresh locks/ to the newest releases the pyproject admits"
 	@echo "make test-latest - the suite on the newest releases of every dependency (.venv-latest)"
 	@echo "make test-lowest - the suite on the lowest releases the pyproject admits (.venv-lowest)"
+	@echo "make .venv-robosuite - the venv of robosuite's two-arm tasks (locks/robosuite.txt)"
 
 $(UV): locks/uv.txt
 	$(PYTHON) -m venv $(UV_HOME)
@@ -60,12 +67,21 @@ $(BENCH_STAMP): locks/dev.txt pyproject.toml | $(BIN)/python
 	@rm -f $(STAMP)
 	@touch $(BENCH_STAMP)
 
+$(RS_STAMP): locks/robosuite.txt pyproject.toml | $(UV)
+	$(UV) venv --quiet --allow-existing --python $(PYTHON) $(RS_VENV)
+	$(UV) pip sync --quiet --python $(RS_BIN)/python --require-hashes locks/robosuite.txt
+	$(UV) pip install --quiet --python $(RS_BIN)/python --no-deps -e .
+	@touch $(RS_STAMP)
+
+$(RS_VENV): $(RS_STAMP)
+
 demo: $(ENV_STAMP)
 	$(BIN)/comotion reproduce --quick --out comotion-report
 	@echo "report: $(CURDIR)/comotion-report/report.html"
 
-test: $(ENV_STAMP)
+test: $(ENV_STAMP) $(RS_STAMP)
 	$(BIN)/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest -n 2 -q tests/robosuite_tasks tests/test_lock.py
 
 test-latest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest
@@ -83,6 +99,7 @@ test-lowest: | $(UV)
 lock: | $(UV)
 	$(LOCK) --upgrade --extra test -o locks/test.txt
 	$(LOCK) --upgrade --extra dev -o locks/dev.txt
+	$(LOCK) --upgrade --extra test --extra robosuite -o locks/robosuite.txt
 	$(UV) pip compile --quiet locks/uv.in --universal --python-version 3.11 --generate-hashes \
 		--upgrade -o locks/uv.txt
 
@@ -93,4 +110,4 @@ lint: $(BENCH_STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 
 clean:
-	rm -rf $(VENV) .venv-latest .venv-lowest $(UV_HOME) .numba-cache* comotion-report .pytest_cache
+	rm -rf $(VENV) $(RS_VENV) .venv-latest .venv-lowest $(UV_HOME) .numba-cache* comotion-report .pytest_cache
