@@ -1,0 +1,55 @@
+"""Cooperative skills on robosuite's two-arm tasks, their scores and the dispatch by task.
+
+:data:`SKILLS` maps each robosuite task name to its skill factory (TwoArmLift:
+:class:`LiftSkill`); :func:`run_episodes` runs a skill for a number of seeded episodes on a
+:class:`comotion.sim.robosuite.RobosuitePlant` and scores them (:func:`score_episode`: success,
+reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The shared
+parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
+skills. Nothing here imports robosuite: the plant does, when it is made.
+"""
+
+from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
+from ._lift import LiftParameters, LiftSkill, lift_skill
+from ._scoring import (
+    EpisodeScore,
+    EpisodeTrace,
+    LearningCurve,
+    internal_force,
+    learning_curve,
+    relative_pose_error,
+    score_episode,
+    tilt_deg,
+)
+from ._skills import (
+    DemonstratedMove,
+    ObjectFrame,
+    Phase,
+    PhaseSequencer,
+    minimum_jerk,
+    pose_measurement,
+)
+
+__all__ = [
+    "LEARNERS",
+    "SKILLS",
+    "DemonstratedMove",
+    "EpisodeScore",
+    "EpisodeSkill",
+    "EpisodeTrace",
+    "LearningCurve",
+    "LiftParameters",
+    "LiftSkill",
+    "ObjectFrame",
+    "Phase",
+    "PhaseSequencer",
+    "SkillConfig",
+    "internal_force",
+    "learning_curve",
+    "lift_skill",
+    "make_skill",
+    "minimum_jerk",
+    "pose_measurement",
+    "relative_pose_error",
+    "score_episode",
+    "tilt_deg",
+]

@@ -1,0 +1,182 @@
+"""TwoArmLift: both arms reach the pot's handles, grasp, lift it together and hold it.
+
+Each arm's reach and descent are DMPs demonstrated once (minimum-jerk paths) and generalised
+per episode to the observed handle poses. The lift-and-hold is a :class:`CooperativePoseDMP`
+of both arms in the pot's frame at grasp time, so the demonstration and whatever is learned
+carry over to every placement of the pot; the arms are coupled through the measured wrist
+wrenches (W_1 - W_2, translation only) and, with ``learner="ilc"``, the coupling term is
+learned by :class:`CouplingILC` from episode to episode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytransform3d.rotations as pr
+from numpy.typing import NDArray
+
+from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
+from ...plant import Measurement
+from ._scoring import EpisodeTrace
+from ._skills import (
+    DemonstratedMove,
+    ObjectFrame,
+    Phase,
+    PhaseSequencer,
+    minimum_jerk,
+    pose_measurement,
+)
+
+__all__ = ["LiftParameters", "LiftSkill", "lift_skill"]
+
+
+@dataclass(frozen=True)
+class LiftParameters:
+    """The lift skill's demonstration and coupling.
+
+    Attributes
+    ----------
+    approach_m : float
+        Height of the pre-grasp pose above each handle, m.
+    lift_m : float
+        Height the pot is lifted by, m.
+    reach_s, descend_s, grasp_s, lift_s, hold_s : float
+        Durations of the phases, s.
+    c : float
+        Force-coupling gain, m/N (0 leaves the arms uncoupled).
+    ilc_q, ilc_l : float
+        The ILC's filter Q and learning gain L.
+    """
+
+    approach_m: float = 0.10
+    lift_m: float = 0.20
+    reach_s: float = 2.0
+    descend_s: float = 1.0
+    grasp_s: float = 0.75
+    lift_s: float = 2.5
+    hold_s: float = 1.0
+    c: float = 0.01
+    ilc_q: float = 0.99
+    ilc_l: float = 1.0
+
+
+class LiftSkill:
+    """The TwoArmLift skill (see the module); ``learner`` is ``none``, ``coupled`` or ``ilc``."""
+
+    def __init__(self, learner: str, dt: float, parameters: LiftParameters | None = None
+                 ) -> None:
+        self.learner = learner
+        self.parameters = p = parameters or LiftParameters()
+        self.dt = dt
+        self._reach = DemonstratedMove(_demo_line(0.3, _steps(p.reach_s, dt) + 1), p.reach_s,
+                                       dt)
+        self._descend = DemonstratedMove(_demo_line(p.approach_m, _steps(p.descend_s, dt) + 1),
+                                         p.descend_s, dt)
+        lift_dmps = [DemonstratedMove(_demo_lift(p, dt), p.lift_s + p.hold_s, dt).dmp
+                     for _ in range(2)]
+        c = 0.0 if learner == "none" else p.c
+        self.coupled = CooperativePoseDMP(lift_dmps, MeasuredForce(2, 6), c=c, c_rotation=0.0)
+        self.ilc = CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l) if learner == "ilc" else None
+
+    def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
+                    ) -> EpisodeTrace:
+        """One episode from ``plant.new_episode()``: reach, descend, grasp, lift, hold."""
+        p = self.parameters
+        sequencer = PhaseSequencer(plant, on_step)
+        m = sequencer.start(plant.new_episode())
+        start = pose_measurement(m).position
+        grasps = _grasp_poses(m, start)
+        above = grasps.copy()
+        above[:, 2] += p.approach_m
+        reach = np.stack([self._reach.generalise(start[i], above[i]) for i in range(2)], axis=1)
+        descend = np.stack([self._descend.generalise(above[i], grasps[i]) for i in range(2)],
+                           axis=1)
+        m = sequencer.run(Phase("reach", len(reach) - 1, _follow(reach)), m)
+        m = sequencer.run(Phase("descend", len(descend) - 1, _follow(descend)), m)
+        m = sequencer.run(Phase("grasp", _steps(p.grasp_s, self.dt), _hold(grasps),
+                                grip=(True, True)), m)
+        frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
+                                                      m.extra["object_orientation"]]))
+        m = self._lift(sequencer, m, frame, frame.poses_in(grasps))
+        return sequencer.trace(plant.success())
+
+    def _lift(self, sequencer: PhaseSequencer, m: Measurement, frame: ObjectFrame,
+              grasps: NDArray[np.float64]) -> Measurement:
+        lift = np.array([0.0, 0.0, self.parameters.lift_m])
+        for dmp, grasp in zip(self.coupled.dmps, grasps, strict=True):
+            dmp.start_y = grasp
+            dmp.start_yd = np.zeros(6)
+            dmp.goal_y = np.concatenate([grasp[:3] + lift, grasp[3:]])
+        if self.ilc is not None:
+            self.ilc.begin_epoch()
+        else:
+            self.coupled.reset()
+        stepper = self.ilc if self.ilc is not None else self.coupled
+
+        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
+            local = frame.measurement_in(pose_measurement(measurement))
+            return frame.poses_out(stepper.step(local))
+
+        m = sequencer.run(Phase("lift", self.coupled.n_steps, command, held=True), m)
+        local = frame.measurement_in(pose_measurement(m))
+        if self.ilc is not None:
+            self.ilc.finish_epoch(local)
+        else:
+            self.coupled.finish(local)
+        return m
+
+
+def lift_skill(config: Any) -> LiftSkill:
+    """The TwoArmLift skill of a :class:`SkillConfig` (control period 0.05 s, robosuite's
+    20 Hz)."""
+    return LiftSkill(config.learner, 0.05)
+
+
+def _steps(duration: float, dt: float) -> int:
+    return max(1, int(round(duration / dt)))
+
+
+def _follow(path: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    return lambda k, _: path[k + 1]
+
+
+def _hold(poses: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    return lambda k, _: poses
+
+
+def _demo_line(length: float, n: int) -> NDArray[np.float64]:
+    """The demonstration of a reach: a minimum-jerk straight line of ``length`` m."""
+    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
+    poses[:, 0] = length * minimum_jerk(n)
+    return poses
+
+
+def _demo_lift(p: LiftParameters, dt: float) -> NDArray[np.float64]:
+    """The demonstration of the lift: up by ``lift_m`` (minimum jerk), then held."""
+    n_lift, n_hold = _steps(p.lift_s, dt), _steps(p.hold_s, dt)
+    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n_lift + n_hold + 1, 1))
+    poses[:n_lift + 1, 2] = p.lift_m * minimum_jerk(n_lift + 1)
+    poses[n_lift + 1:, 2] = p.lift_m
+    return poses
+
+
+def _grasp_poses(m: Measurement, start: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each arm's grasp pose on its handle (arm i takes handle i): the tool at the handle,
+    pointing down, its fingers closing across the handle bar (along the pot's y axis), turned
+    the way nearer to the arm's start orientation."""
+    pot = pr.matrix_from_quaternion(m.extra["object_orientation"])
+    down = np.array([0.0, 0.0, -1.0])
+    poses = np.empty((2, 7))
+    for arm in range(2):
+        handle = m.extra["sites"][f"pot/handle{arm}"][:3]
+        across = pot[:, 1] - np.dot(pot[:, 1], down) * down
+        across /= np.linalg.norm(across)
+        start_x = pr.matrix_from_quaternion(start[arm, 3:])[:, 0]
+        if np.dot(across, start_x) < 0.0:
+            across = -across
+        rotation = np.column_stack([across, np.cross(down, across), down])
+        poses[arm] = np.concatenate([handle, pr.quaternion_from_matrix(rotation)])
+    return poses

@@ -1,0 +1,199 @@
+"""Parts shared by the two-arm skills: demonstrated DMPs generalised to new poses, a phase
+sequencer that records what the episode measured, and the object frame the coupling lives in."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+import pytransform3d.rotations as pr
+from numpy.typing import ArrayLike, NDArray
+
+from ..._errors import InvalidInputError
+from ...dmp import CartesianDMP
+from ...plant import Measurement
+from ...validation import check_array
+from ._scoring import EpisodeTrace
+
+__all__ = ["DemonstratedMove", "ObjectFrame", "Phase", "PhaseSequencer", "minimum_jerk",
+           "pose_measurement"]
+
+#: A phase's command for the next period from the measurement now: poses (2, 7).
+CommandFn = Callable[[int, Measurement], NDArray[np.float64]]
+
+
+def minimum_jerk(n_samples: int) -> NDArray[np.float64]:
+    """The minimum-jerk profile s(t) in [0, 1] at ``n_samples`` evenly spaced times."""
+    tau = np.linspace(0.0, 1.0, n_samples)
+    return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+
+
+class DemonstratedMove:
+    """A move demonstrated once as a pose path (n, 7), imitated by a :class:`CartesianDMP`
+    and generalised to new start and goal poses.
+
+    The DMP's dynamics do not change under rotations, translations and uniform scalings of
+    its positions, so the demonstration is run in the frame that carries the demonstration's
+    start-to-goal line onto the new one (rotated about the line's normal, scaled by the
+    lengths' ratio) and its poses brought back: the generalised move has the demonstrated
+    shape. Orientations are generalised by the DMP itself (new start and goal quaternions).
+    """
+
+    def __init__(self, path: ArrayLike, duration: float, dt: float,
+                 n_weights_per_dim: int = 10) -> None:
+        poses = check_array("path", path, shape=(None, 7), min_length=3)
+        self.dmp = CartesianDMP(execution_time=duration, dt=dt,
+                                n_weights_per_dim=n_weights_per_dim)
+        self.dmp.imitate(np.linspace(0.0, duration, len(poses)), poses)
+        self._line = poses[-1, :3] - poses[0, :3]
+        if np.linalg.norm(self._line) < 1e-6:
+            raise InvalidInputError("path must end away from where it starts (a move)")
+        self._origin = poses[0, :3].copy()
+
+    def generalise(self, start: ArrayLike, goal: ArrayLike) -> NDArray[np.float64]:
+        """The demonstrated move from ``start`` to ``goal`` poses (7,): poses (n_steps + 1,
+        7), open loop."""
+        start = check_array("start", start, shape=(7,))
+        goal = check_array("goal", goal, shape=(7,))
+        line = goal[:3] - start[:3]
+        length = float(np.linalg.norm(line))
+        scale = length / float(np.linalg.norm(self._line)) if length > 1e-9 else 1.0
+        turn = _rotation_between(self._line, line) if length > 1e-9 else np.eye(3)
+        dmp = self.dmp
+        dmp.start_y = np.concatenate([self._origin, start[3:]])
+        dmp.start_yd = np.zeros(6)
+        dmp.goal_y = np.concatenate([self._origin + self._line, goal[3:]])
+        path = dmp.open_loop()[1]
+        path[:, :3] = start[:3] + scale * (path[:, :3] - self._origin) @ turn.T
+        return path
+
+
+def _rotation_between(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The smallest rotation taking direction ``a`` onto direction ``b``."""
+    a = a / np.linalg.norm(a)
+    b = b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    sine, cosine = float(np.linalg.norm(axis)), float(np.dot(a, b))
+    if sine < 1e-9:
+        if cosine > 0.0:
+            return np.eye(3)
+        normal = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        return pr.matrix_from_axis_angle(np.concatenate([normal / np.linalg.norm(normal),
+                                                         [np.pi]]))
+    return pr.matrix_from_axis_angle(np.concatenate([axis / sine, [np.arctan2(sine, cosine)]]))
+
+
+def pose_measurement(measurement: Measurement) -> Measurement:
+    """A plant's measurement in poses (2, 7) and wrenches (2, 6), as the pose DMPs step on."""
+    extra = measurement.extra
+    return Measurement(measurement.t, np.hstack([measurement.position, extra["orientation"]]),
+                       np.hstack([measurement.force, extra["torque_3d"]]),
+                       MappingProxyType(dict(extra)))
+
+
+@dataclass(frozen=True)
+class ObjectFrame:
+    """A frame fixed at an object's pose (origin m, rotation), poses and wrenches moved in and
+    out of it: a skill demonstrated in it generalises to the object's placement."""
+
+    origin: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+
+    @classmethod
+    def from_pose(cls, pose: ArrayLike) -> ObjectFrame:
+        """The frame of a pose (x, y, z, qw, qx, qy, qz)."""
+        pose = check_array("pose", pose, shape=(7,))
+        return cls(pose[:3].copy(), pr.matrix_from_quaternion(pose[3:]))
+
+    def poses_in(self, poses: ArrayLike) -> NDArray[np.float64]:
+        """World poses (n, 7) in this frame."""
+        return self._moved(poses, self.rotation.T, -self.rotation.T @ self.origin)
+
+    def poses_out(self, poses: ArrayLike) -> NDArray[np.float64]:
+        """Poses (n, 7) in this frame in the world."""
+        return self._moved(poses, self.rotation, self.origin)
+
+    def wrenches_in(self, wrenches: ArrayLike) -> NDArray[np.float64]:
+        """World wrenches (n, 6) in this frame's axes (torques keep their reference points)."""
+        w = np.asarray(wrenches, dtype=np.float64)
+        return np.hstack([w[:, :3] @ self.rotation, w[:, 3:] @ self.rotation])
+
+    def measurement_in(self, measurement: Measurement) -> Measurement:
+        """A pose measurement (:func:`pose_measurement`) in this frame."""
+        return Measurement(measurement.t, self.poses_in(measurement.position),
+                           self.wrenches_in(measurement.force), measurement.extra)
+
+    @staticmethod
+    def _moved(poses: ArrayLike, rotation: NDArray[np.float64],
+               offset: NDArray[np.float64]) -> NDArray[np.float64]:
+        p = check_array("poses", poses, shape=(None, 7))
+        q_frame = pr.quaternion_from_matrix(rotation)
+        out = np.empty_like(p)
+        out[:, :3] = p[:, :3] @ rotation.T + offset
+        out[:, 3:] = [pr.concatenate_quaternions(q_frame, q) for q in p[:, 3:]]
+        return out
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of a skill: ``n_steps`` periods commanded by ``command`` (2, 7) poses, the
+    grippers set to ``grip`` (closed per arm) at its start (None keeps them), ``held`` when
+    both arms hold the object (the samples the coordination scores read)."""
+
+    name: str
+    n_steps: int
+    command: CommandFn
+    grip: tuple[bool, bool] | None = None
+    held: bool = False
+
+
+class PhaseSequencer:
+    """Runs phases one after the other on a plant and records the episode."""
+
+    def __init__(self, plant: object, on_step: Callable[[Measurement], None] | None = None
+                 ) -> None:
+        self.plant = plant
+        self.on_step = on_step
+        self._rows: list[tuple[float, NDArray[np.float64], NDArray[np.float64],
+                               NDArray[np.float64], bool, float]] = []
+        self.phase_starts: dict[str, int] = {}
+
+    def start(self, measurement: Measurement) -> Measurement:
+        """Record the episode's first measurement (after ``new_episode``)."""
+        self._record(measurement, False)
+        return measurement
+
+    def run(self, phase: Phase, measurement: Measurement) -> Measurement:
+        """Run ``phase`` from ``measurement`` on; returns the last measurement."""
+        if phase.n_steps < 1:
+            raise InvalidInputError(f"phase {phase.name!r} must have n_steps >= 1, got "
+                                    f"{phase.n_steps}")
+        self.phase_starts[phase.name] = len(self._rows)
+        if phase.grip is not None:
+            for arm, closed in enumerate(phase.grip):
+                self.plant.grip(arm, closed)
+        for k in range(phase.n_steps):
+            poses = phase.command(k, measurement)
+            measurement = self.plant.step(poses[:, :3], orientations=poses[:, 3:])
+            self._record(measurement, phase.held)
+        return measurement
+
+    def _record(self, m: Measurement, held: bool) -> None:
+        pose = np.hstack([m.position, m.extra["orientation"]])
+        wrench = np.hstack([m.force, m.extra["torque_3d"]])
+        obj = np.concatenate([m.extra["object_position"], m.extra["object_orientation"]])
+        self._rows.append((m.t, pose, wrench, obj, held, float(m.extra["reward"])))
+        if self.on_step is not None:
+            self.on_step(m)
+
+    def trace(self, success: bool, grasp_points: Sequence[ArrayLike] | None = None
+              ) -> EpisodeTrace:
+        """The recorded episode."""
+        t, poses, wrenches, objects, held, reward = (np.array(c) for c in zip(*self._rows,
+                                                                               strict=True))
+        points = None if grasp_points is None else np.asarray(grasp_points, dtype=np.float64)
+        return EpisodeTrace(t=t, tool_poses=poses, wrenches=wrenches, object_poses=objects,
+                            held=held.astype(bool), reward=reward, success=bool(success),
+                            grasp_points=points)
