@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._cli import sim, skill, spatial, stability, task
+from ._cli import robosuite, sim, skill, spatial, stability, task
 from ._cli._common import new_group, print_json
 from ._errors import ComotionError
 
@@ -38,6 +38,7 @@ app.add_typer(sim.app, name="sim")
 app.add_typer(spatial.app, name="spatial")
 app.add_typer(skill.app, name="skill")
 app.add_typer(task.app, name="task")
+app.add_typer(robosuite.app, name="robosuite")
 
 
 @app.command()

@@ -45,9 +45,9 @@ def test_reset_places_the_tools_at_the_pose(lift):
     down = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])  # tool z pointing down
     m = lift.reset(target, orientations=down)
     assert m.t == 0.0
-    assert np.all(np.linalg.norm(m.position - target, axis=1) < 0.005)
+    assert np.all(np.linalg.norm(m.position - target, axis=1) < 0.015)
     dots = np.abs(np.sum(m.extra["orientation"] * down, axis=1))
-    assert np.all(2.0 * np.degrees(np.arccos(np.clip(dots, 0, 1))) < 3.0)
+    assert np.all(2.0 * np.degrees(np.arccos(np.clip(dots, 0, 1))) < 5.0)
 
 
 def test_the_measured_wrench_is_the_applied_external_one(lift):

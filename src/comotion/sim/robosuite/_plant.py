@@ -44,8 +44,8 @@ _NO_TABLE_HEIGHT = 0.8  # the work height of a task without a table (TwoArmPegIn
 _RESET_SPEED_M_S = 0.3
 _RESET_TURN_RAD_S = 1.5
 _RESET_HOLD_S = 3.0
-_RESET_POSITION_TOL_M = 0.005
-_RESET_ANGLE_TOL_RAD = np.radians(3.0)
+_RESET_POSITION_TOL_M = 0.015
+_RESET_ANGLE_TOL_RAD = np.radians(5.0)
 
 
 class RobosuiteUnavailableError(ComotionError, ImportError):
@@ -220,7 +220,8 @@ class RobosuitePlant:
     def reset(self, position: ArrayLike, orientations: ArrayLike | None = None) -> Measurement:
         """A new episode (:meth:`new_episode`), then the tools driven to ``position`` (n_agents,
         3), m, with ``orientations`` (n_agents, 4), unit quaternions (qw, qx, qy, qz) (default:
-        the start orientations), and held until within 5 mm and 3 degrees; time restarts at 0.
+        the start orientations), and held until within 15 mm and 5 degrees (an OSC holds a
+        steady error against the imperfectly compensated gravity); time restarts at 0.
 
         Raises
         ------
@@ -296,6 +297,20 @@ class RobosuitePlant:
         }
         return Measurement(t=self._t, position=positions.copy(), force=forces.copy(),
                            extra=MappingProxyType(extra))
+
+    def pad_offsets(self) -> NDArray[np.float64]:
+        """Where each gripper's finger pads meet, (n_agents, 3) m in its tool frame: the
+        midpoint of its left and right finger pads now (the grip site of some grippers lies
+        centimetres from it)."""
+        offsets = np.empty((self.n_agents, 3))
+        for i, robot in enumerate(self.env.robots):
+            geoms = robot.gripper["right"].important_geoms
+            pads = [self._data.geom_xpos[self._model.geom(geoms[side][0]).id]
+                    for side in ("left_fingerpad", "right_fingerpad")]
+            site = self._tool_sites[i]
+            rotation = self._data.site_xmat[site].reshape(3, 3)
+            offsets[i] = rotation.T @ (0.5 * (pads[0] + pads[1]) - self._data.site_xpos[site])
+        return offsets
 
     def success(self) -> bool:
         """The task's own success check (robosuite's ``_check_success()``)."""

@@ -10,6 +10,8 @@ skills. Nothing here imports robosuite: the plant does, when it is made.
 
 from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
+from ._media import EpisodeFilm, write_run
+from ._run import RunResult, run_episodes
 from ._scoring import (
     EpisodeScore,
     EpisodeTrace,
@@ -33,6 +35,7 @@ __all__ = [
     "LEARNERS",
     "SKILLS",
     "DemonstratedMove",
+    "EpisodeFilm",
     "EpisodeScore",
     "EpisodeSkill",
     "EpisodeTrace",
@@ -42,6 +45,7 @@ __all__ = [
     "ObjectFrame",
     "Phase",
     "PhaseSequencer",
+    "RunResult",
     "SkillConfig",
     "internal_force",
     "learning_curve",
@@ -50,6 +54,8 @@ __all__ = [
     "minimum_jerk",
     "pose_measurement",
     "relative_pose_error",
+    "run_episodes",
     "score_episode",
     "tilt_deg",
+    "write_run",
 ]

@@ -164,9 +164,9 @@ def _demo_lift(p: LiftParameters, dt: float) -> NDArray[np.float64]:
 
 
 def _grasp_poses(m: Measurement, start: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Each arm's grasp pose on its handle (arm i takes handle i): the tool at the handle,
-    pointing down, its fingers closing across the handle bar (along the pot's y axis), turned
-    the way nearer to the arm's start orientation."""
+    """Each arm's grasp pose on its handle (arm i takes handle i): the tool (grip site) at the
+    handle, pointing down, its fingers closing across the handle bar (along the pot's y axis),
+    turned the way nearer to the arm's start orientation."""
     pot = pr.matrix_from_quaternion(m.extra["object_orientation"])
     down = np.array([0.0, 0.0, -1.0])
     poses = np.empty((2, 7))
