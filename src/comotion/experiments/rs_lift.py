@@ -1,0 +1,214 @@
+"""RS-two-arm-lift: two arms lift robosuite's pot together, the squeeze through it learned away.
+
+The TwoArmLift skill of :mod:`comotion.tasks.robosuite` (DMPs demonstrated once and generalised
+to each episode's handle poses; the lift-and-hold a wrench-coupled pose DMP in the pot's frame)
+runs for seeded episodes of robosuite's placement randomisation, three variants side by side on
+the same seeds: uncoupled (``none``), coupled through the measured wrist wrenches without
+learning (``coupled``), and coupled with the coupling term learned by G's ILC (``ilc``). A
+fourth series runs the ILC variant with a second kind of arm beside a Panda.
+
+Targets (chosen for this task): with ILC, success (robosuite's own check, the pot 10 cm above
+the table) with the pot tilted less than 30 degrees in >= 95 % of the episodes, and the
+internal-force RMS of the last 5 episodes at most 1/5 of the first 5's.
+
+robosuite lives in ``.venv-robosuite`` (docs/robosuite.md): where robosuite is importable the
+series run in-process; elsewhere, when ``.venv-robosuite`` exists, each series runs as
+``comotion robosuite run ... --json`` in it; otherwise the experiment reports that it did not
+run and why.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import ComotionError
+from . import Check, ExperimentResult, RunContext, register
+from ._params import param
+from ._plotting import new_figure
+
+__all__ = ["RSLiftParams", "run"]
+
+SUCCESS_TARGET = 0.95
+TILT_LIMIT_DEG = 30.0
+FORCE_RATIO_TARGET = 0.2
+VARIANTS = ("none", "coupled", "ilc")
+_SERIES_TIMEOUT_S = 3600.0
+
+
+@dataclass(frozen=True)
+class RSLiftParams:
+    """Parameters of RS-two-arm-lift."""
+
+    episodes: int = param(50, ge=10, le=10000, unit="episodes")
+    other_arm_episodes: int = param(20, ge=1, le=10000, unit="episodes")
+    robot: str = "Panda"
+    other_robot: str = "IIWA"
+    configuration: str = "parallel"
+    video: bool = True
+
+
+def _robosuite_here() -> bool:
+    from ..sim.robosuite import robosuite_available
+
+    return robosuite_available()
+
+
+def _venv_program() -> Path | None:
+    """``comotion`` of ``.venv-robosuite`` in the working folder or the source checkout."""
+    here = Path(__file__).resolve().parents[3]
+    for root in (Path.cwd(), here):
+        program = root / ".venv-robosuite" / "bin" / "comotion"
+        if program.exists():
+            return program
+    return None
+
+
+def _series(robots: tuple[str, str], learner: str, n: int, seed: int, configuration: str,
+            film: bool) -> tuple[dict[str, Any], dict[str, bytes]]:
+    """One series' summary with its rows, and its media (the first and last episode)."""
+    if _robosuite_here():
+        from ..tasks.robosuite import EpisodeFilm, run_episodes, write_run
+
+        recorder = EpisodeFilm({0, n - 1}) if film else None
+        try:
+            result = run_episodes("TwoArmLift", robots, episodes=n, seed=seed,
+                                  configuration=configuration, learner=learner,
+                                  on_step=recorder)
+            media = {}
+            if recorder is not None:
+                with tempfile.TemporaryDirectory() as folder:
+                    media = {p.name: p.read_bytes() for p in recorder.write(Path(folder))}
+        finally:
+            if recorder is not None:
+                recorder.close()
+        return {**result.summary(), "rows": result.rows()}, media
+    program = _venv_program()
+    assert program is not None  # run() checked
+    with tempfile.TemporaryDirectory() as folder:
+        command = [str(program), "robosuite", "run", "TwoArmLift", "--robots", *robots,
+                   "--configuration", configuration, "--episodes", str(n), "--seed",
+                   str(seed), "--learner", learner, "--json"]
+        if film:
+            command += ["--out", folder]
+        done = subprocess.run(command, capture_output=True, text=True, check=False,
+                              timeout=_SERIES_TIMEOUT_S)
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
+            raise ComotionError(f"{' '.join(command[1:4])} in .venv-robosuite failed: {last}")
+        summary = json.loads(done.stdout.strip().splitlines()[-1])
+        media = {p.name: p.read_bytes() for p in Path(folder).iterdir()
+                 if p.suffix in (".png", ".mp4")}
+    return summary, media
+
+
+def _not_run(reason: str) -> ExperimentResult:
+    return ExperimentResult(
+        {"not_run": reason},
+        [Check.true("ran in robosuite's environment", False, reported="runs",
+                    criterion=f"not run: {reason}")],
+        {}, notes=f"Not run: {reason}.")
+
+
+def _ok(row: dict[str, Any]) -> bool:
+    return bool(row["success"]) and row["tilt_deg_max"] < TILT_LIMIT_DEG
+
+
+def _measure(summary: dict[str, Any]) -> dict[str, Any]:
+    rows = summary["rows"]
+    rms = summary["internal_force_rms_N"]
+    return {
+        "robots": summary["robots"],
+        "success_rate": summary["success_rate"],
+        "success_with_tilt_below_30_deg": float(np.mean([_ok(r) for r in rows])),
+        "internal_force_rms_N": [r["internal_force_rms_N"] for r in rows],
+        "internal_force_peak_N": [r["internal_force_peak_N"] for r in rows],
+        "tilt_deg_max": [r["tilt_deg_max"] for r in rows],
+        "relative_position_error_m": [r["relative_position_error_m"] for r in rows],
+        "reward": [r["reward"] for r in rows],
+        "rms_first_N": rms["first"],
+        "rms_last_N": rms["last"],
+        "force_ratio_last_over_first": rms["last"] / rms["first"] if rms["first"] > 0
+        else float("nan"),
+        "failed_episodes": [r["episode"] for r in rows if not _ok(r)],
+    }
+
+
+@register(
+    "RS-two-arm-lift",
+    title="robosuite TwoArmLift: DMPs generalised to the handles, wrench coupling learned by ILC",
+    source="robosuite TwoArmLift; G coupling ILC",
+    params=RSLiftParams(),
+    quick=replace(RSLiftParams(), episodes=10, other_arm_episodes=3, video=False),
+    reported={"success_rate": f">= {SUCCESS_TARGET:.0%} with tilt < {TILT_LIMIT_DEG:g} deg",
+              "force_ratio": f"<= {FORCE_RATIO_TARGET} (last 5 / first 5 episodes, ILC)"},
+)
+def run(params: RSLiftParams, ctx: RunContext) -> ExperimentResult:
+    if not _robosuite_here() and _venv_program() is None:
+        return _not_run("robosuite is not installed here and there is no .venv-robosuite "
+                        "(make .venv-robosuite)")
+    seed = int(ctx.rng.integers(2**31))
+    robots = (params.robot, params.robot)
+    series, media = {}, {}
+    for i, learner in enumerate(VARIANTS):
+        film = params.video and learner == "ilc"
+        summary, films = _series(robots, learner, params.episodes, seed, params.configuration,
+                                 film)
+        series[learner] = _measure(summary)
+        media.update({f"ilc_{name}": data for name, data in films.items()})
+        ctx.progress(i + 1, len(VARIANTS) + 1)
+    other = (params.robot, params.other_robot)
+    other_summary, _ = _series(other, "ilc", params.other_arm_episodes, seed,
+                               params.configuration, False)
+    ctx.progress(len(VARIANTS) + 1, len(VARIANTS) + 1)
+    ilc = series["ilc"]
+    measured = {"seed": seed, "episodes": params.episodes, "variants": series,
+                "other_arm": _measure(other_summary)}
+    checks = [
+        Check.at_least(f"ILC: success with tilt < {TILT_LIMIT_DEG:g} deg ({robots[0]} and "
+                       f"{robots[1]})", ilc["success_with_tilt_below_30_deg"], SUCCESS_TARGET,
+                       reported=f">= {SUCCESS_TARGET:.0%}"),
+        Check.at_most("ILC: internal-force RMS, last 5 episodes / first 5",
+                      ilc["force_ratio_last_over_first"], FORCE_RATIO_TARGET,
+                      reported=f"<= {FORCE_RATIO_TARGET}"),
+    ]
+    return ExperimentResult(measured, checks, {"learning": _figure(series)},
+                            notes=_notes(params, series, measured["other_arm"]), media=media)
+
+
+def _notes(params: RSLiftParams, series: dict[str, Any], other: dict[str, Any]) -> str:
+    parts = []
+    for name in VARIANTS:
+        s = series[name]
+        parts.append(f"{name}: success {s['success_with_tilt_below_30_deg']:.0%}, internal "
+                     f"force RMS {s['rms_first_N']:.2f} N (first 5) -> {s['rms_last_N']:.2f} N "
+                     f"(last 5), largest tilt {max(s['tilt_deg_max']):.1f} deg")
+    text = ("Same seeds for every variant (" + params.configuration + " arms). "
+            + "; ".join(parts) + ".")
+    text += (f" {other['robots'][0]} with {other['robots'][1]} (ILC): success "
+             f"{other['success_with_tilt_below_30_deg']:.0%} over {len(other['reward'])} "
+             f"episodes, internal force RMS {other['rms_first_N']:.2f} -> "
+             f"{other['rms_last_N']:.2f} N")
+    if other["failed_episodes"]:
+        text += f", failed episodes {other['failed_episodes']}"
+    return text + "."
+
+
+def _figure(series: dict[str, Any]) -> Any:
+    fig, axes = new_figure(1, 1)
+    ax = axes[0, 0]
+    styles = {"none": "r--s", "coupled": "g-^", "ilc": "b-o"}
+    labels = {"none": "uncoupled", "coupled": "coupled, no learning", "ilc": "coupled + ILC"}
+    for name, s in series.items():
+        rms = s["internal_force_rms_N"]
+        ax.plot(np.arange(1, len(rms) + 1), rms, styles[name], label=labels[name], ms=3)
+    ax.set(xlabel="episode", ylabel="internal force RMS [N]",
+           title="Squeeze through the pot while lifting and holding it")
+    ax.legend(fontsize=7)
+    return fig
