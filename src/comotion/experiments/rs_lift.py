@@ -3,7 +3,7 @@
 The TwoArmLift skill of :mod:`comotion.tasks.robosuite` (DMPs demonstrated once and generalised
 to each episode's handle poses; the lift-and-hold a wrench-coupled pose DMP in the pot's frame)
 runs for seeded episodes of robosuite's placement randomisation, three variants side by side on
-the same seeds: uncoupled (``none``), coupled through the measured wrist wrenches without
+the same seeds (the ablations' episodes are the first of the ILC's): uncoupled (``none``), coupled through the measured wrist wrenches without
 learning (``coupled``), and coupled with the coupling term learned by G's ILC (``ilc``). A
 fourth series runs the ILC variant with a second kind of arm beside a Panda.
 
@@ -47,6 +47,7 @@ class RSLiftParams:
     """Parameters of RS-two-arm-lift."""
 
     episodes: int = param(50, ge=10, le=10000, unit="episodes")
+    ablation_episodes: int = param(50, ge=1, le=10000, unit="episodes")
     other_arm_episodes: int = param(20, ge=1, le=10000, unit="episodes")
     robot: str = "Panda"
     other_robot: str = "IIWA"
@@ -123,6 +124,7 @@ def _ok(row: dict[str, Any]) -> bool:
 def _measure(summary: dict[str, Any]) -> dict[str, Any]:
     rows = summary["rows"]
     rms = summary["internal_force_rms_N"]
+    # a series shorter than two windows compares overlapping episodes: no ratio
     return {
         "robots": summary["robots"],
         "success_rate": summary["success_rate"],
@@ -134,8 +136,8 @@ def _measure(summary: dict[str, Any]) -> dict[str, Any]:
         "reward": [r["reward"] for r in rows],
         "rms_first_N": rms["first"],
         "rms_last_N": rms["last"],
-        "force_ratio_last_over_first": rms["last"] / rms["first"] if rms["first"] > 0
-        else float("nan"),
+        "force_ratio_last_over_first": rms["last"] / rms["first"]
+        if rms["first"] > 0 and len(rows) >= 2 * rms["window"] else float("nan"),
         "failed_episodes": [r["episode"] for r in rows if not _ok(r)],
     }
 
@@ -145,7 +147,8 @@ def _measure(summary: dict[str, Any]) -> dict[str, Any]:
     title="robosuite TwoArmLift: DMPs generalised to the handles, wrench coupling learned by ILC",
     source="robosuite TwoArmLift; G coupling ILC",
     params=RSLiftParams(),
-    quick=replace(RSLiftParams(), episodes=10, other_arm_episodes=3, video=False),
+    quick=replace(RSLiftParams(), episodes=20, ablation_episodes=3, other_arm_episodes=2,
+                  video=False),
     reported={"success_rate": f">= {SUCCESS_TARGET:.0%} with tilt < {TILT_LIMIT_DEG:g} deg",
               "force_ratio": f"<= {FORCE_RATIO_TARGET} (last 5 / first 5 episodes, ILC)"},
 )
@@ -158,8 +161,8 @@ def run(params: RSLiftParams, ctx: RunContext) -> ExperimentResult:
     series, media = {}, {}
     for i, learner in enumerate(VARIANTS):
         film = params.video and learner == "ilc"
-        summary, films = _series(robots, learner, params.episodes, seed, params.configuration,
-                                 film)
+        n = params.episodes if learner == "ilc" else params.ablation_episodes
+        summary, films = _series(robots, learner, n, seed, params.configuration, film)
         series[learner] = _measure(summary)
         media.update({f"ilc_{name}": data for name, data in films.items()})
         ctx.progress(i + 1, len(VARIANTS) + 1)
@@ -168,7 +171,8 @@ def run(params: RSLiftParams, ctx: RunContext) -> ExperimentResult:
                                params.configuration, False)
     ctx.progress(len(VARIANTS) + 1, len(VARIANTS) + 1)
     ilc = series["ilc"]
-    measured = {"seed": seed, "episodes": params.episodes, "variants": series,
+    measured = {"seed": seed, "episodes": params.episodes,
+                "ablation_episodes": params.ablation_episodes, "variants": series,
                 "other_arm": _measure(other_summary)}
     checks = [
         Check.at_least(f"ILC: success with tilt < {TILT_LIMIT_DEG:g} deg ({robots[0]} and "
