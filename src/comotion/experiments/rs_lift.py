@@ -3,9 +3,10 @@
 The TwoArmLift skill of :mod:`comotion.tasks.robosuite` (DMPs demonstrated once and generalised
 to each episode's handle poses; the lift-and-hold a wrench-coupled pose DMP in the pot's frame)
 runs for seeded episodes of robosuite's placement randomisation, three variants side by side on
-the same seeds (the ablations' episodes are the first of the ILC's): uncoupled (``none``), coupled through the measured wrist wrenches without
-learning (``coupled``), and coupled with the coupling term learned by G's ILC (``ilc``). A
-fourth series runs the ILC variant with a second kind of arm beside a Panda.
+the same seeds (the ablations' episodes are the first of the ILC's): uncoupled (``none``),
+coupled through the measured wrist wrenches without learning (``coupled``), and coupled with the
+coupling term learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a second
+kind of arm beside a Panda.
 
 Targets (chosen for this task): with ILC, success (robosuite's own check, the pot 10 cm above
 the table) with the pot tilted less than 30 degrees in >= 95 % of the episodes, and the
@@ -75,7 +76,7 @@ def _series(robots: tuple[str, str], learner: str, n: int, seed: int, configurat
             film: bool) -> tuple[dict[str, Any], dict[str, bytes]]:
     """One series' summary with its rows, and its media (the first and last episode)."""
     if _robosuite_here():
-        from ..tasks.robosuite import EpisodeFilm, run_episodes, write_run
+        from ..tasks.robosuite import EpisodeFilm, run_episodes
 
         recorder = EpisodeFilm({0, n - 1}) if film else None
         try:
