@@ -12,7 +12,7 @@ import pytransform3d.rotations as pr
 from numpy.typing import ArrayLike, NDArray
 
 from ..._errors import InvalidInputError
-from ...dmp import CartesianDMP
+from ...dmp import CartesianDMP, retarget, transform
 from ...plant import Measurement
 from ...validation import check_array
 from ._scoring import EpisodeTrace
@@ -34,23 +34,23 @@ class DemonstratedMove:
     """A move demonstrated once as a pose path (n, 7), imitated by a :class:`CartesianDMP`
     and generalised to new start and goal poses.
 
-    The DMP's dynamics do not change under rotations, translations and uniform scalings of
-    its positions, so the demonstration is run in the frame that carries the demonstration's
-    start-to-goal line onto the new one (rotated about the line's normal, scaled by the
-    lengths' ratio) and its poses brought back: the generalised move has the demonstrated
-    shape. Orientations are generalised by the DMP itself (new start and goal quaternions).
+    The skill is moved rigidly (:func:`comotion.dmp.transform`) by the rotation that turns the
+    demonstration's start-to-goal line onto the new one, then retargeted with the forcing term
+    scaled by the lengths' ratio (:func:`comotion.dmp.retarget`, ``scaling="shape"``): the DMP's
+    dynamics do not change under either, so the generalised move has the demonstrated shape.
+    Orientations go from the new start's to the new goal's.
     """
 
     def __init__(self, path: ArrayLike, duration: float, dt: float,
                  n_weights_per_dim: int = 10) -> None:
         poses = check_array("path", path, shape=(None, 7), min_length=3)
-        self.dmp = CartesianDMP(execution_time=duration, dt=dt,
-                                n_weights_per_dim=n_weights_per_dim)
-        self.dmp.imitate(np.linspace(0.0, duration, len(poses)), poses)
         self._line = poses[-1, :3] - poses[0, :3]
         if np.linalg.norm(self._line) < 1e-6:
             raise InvalidInputError("path must end away from where it starts (a move)")
         self._origin = poses[0, :3].copy()
+        self.dmp = CartesianDMP(execution_time=duration, dt=dt,
+                                n_weights_per_dim=n_weights_per_dim)
+        self.dmp.imitate(np.linspace(0.0, duration, len(poses)), poses)
 
     def generalise(self, start: ArrayLike, goal: ArrayLike) -> NDArray[np.float64]:
         """The demonstrated move from ``start`` to ``goal`` poses (7,): poses (n_steps + 1,
@@ -58,16 +58,13 @@ class DemonstratedMove:
         start = check_array("start", start, shape=(7,))
         goal = check_array("goal", goal, shape=(7,))
         line = goal[:3] - start[:3]
-        length = float(np.linalg.norm(line))
-        scale = length / float(np.linalg.norm(self._line)) if length > 1e-9 else 1.0
-        turn = _rotation_between(self._line, line) if length > 1e-9 else np.eye(3)
-        dmp = self.dmp
-        dmp.start_y = np.concatenate([self._origin, start[3:]])
-        dmp.start_yd = np.zeros(6)
-        dmp.goal_y = np.concatenate([self._origin + self._line, goal[3:]])
-        path = dmp.open_loop()[1]
-        path[:, :3] = start[:3] + scale * (path[:, :3] - self._origin) @ turn.T
-        return path
+        turn = (_rotation_between(self._line, line) if np.linalg.norm(line) > 1e-9
+                else np.eye(3))
+        frame = np.concatenate([start[:3] - turn @ self._origin,
+                                pr.quaternion_from_matrix(turn)])
+        moved = retarget(transform(self.dmp, frame), start_y=start, goal_y=goal,
+                         scaling="shape")
+        return moved.open_loop()[1]
 
 
 def _rotation_between(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
