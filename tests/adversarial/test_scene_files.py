@@ -220,7 +220,7 @@ def test_a_scene_file_that_is_a_fifo_is_refused(tmp_path: Path) -> None:
 
 
 def test_the_built_in_scenes_still_load() -> None:
-    for name in ("kitchen", "lid", "obstacles", "stick", "table-contact"):
+    for name in ("bar", "kitchen", "lid", "obstacles", "stick", "table-contact"):
         assert load_scene(name).name == name
 
 

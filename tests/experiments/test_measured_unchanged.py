@@ -54,7 +54,7 @@ ROUNDING_SENSITIVE = {"G-fig8-9-physics": 0.15}
 
 def simulated(experiment_id: str) -> bool:
     """Whether the experiment's values come out of a MuJoCo simulation."""
-    return experiment_id.endswith("-physics") or experiment_id == "X-kitchen"
+    return experiment_id.endswith("-physics") or experiment_id in ("X-kitchen", "X-bar")
 
 
 def shape(value: Any) -> Any:

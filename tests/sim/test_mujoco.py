@@ -34,7 +34,7 @@ def table() -> MujocoPlant:
 
 
 def test_every_scene_compiles_with_lwr_arms_and_wrist_sensors() -> None:
-    assert list_scenes() == ["kitchen", "lid", "obstacles", "stick", "table-contact"]
+    assert list_scenes() == ["bar", "kitchen", "lid", "obstacles", "stick", "table-contact"]
     for name in list_scenes():
         scene = load_scene(name)
         model = build_model(scene)
@@ -64,7 +64,7 @@ def test_unknown_scene_names_the_known_ones() -> None:
     with pytest.raises(UnknownNameError) as info:
         MujocoPlant("garage")
     assert str(info.value) == (
-        "unknown scene 'garage'; known scenes: kitchen, lid, obstacles, stick, table-contact")
+        "unknown scene 'garage'; known scenes: bar, kitchen, lid, obstacles, stick, table-contact")
 
 
 def test_plant_implements_the_protocol(stick: MujocoPlant) -> None:

@@ -94,7 +94,7 @@ def panda_scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_built_in_scenes_are_shipped_scene_files() -> None:
-    assert list_scenes() == ["kitchen", "lid", "obstacles", "stick", "table-contact"]
+    assert list_scenes() == ["bar", "kitchen", "lid", "obstacles", "stick", "table-contact"]
     for name in list_scenes():
         by_name = load_scene(name)
         assert by_name == load_scene(SCENES / f"{name}.toml")
@@ -351,5 +351,6 @@ def test_scenes_lists_the_built_in_scene_files(capsys: pytest.CaptureFixture[str
     assert main(["sim", "scenes", "--json"]) == 0
     scenes = json.loads(capsys.readouterr().out)["scenes"]
     assert [(s["name"], s["arms"]) for s in scenes] == [
-        ("kitchen", 2), ("lid", 2), ("obstacles", 2), ("stick", 2), ("table-contact", 1)]
+        ("bar", 2), ("kitchen", 2), ("lid", 2), ("obstacles", 2), ("stick", 2),
+        ("table-contact", 1)]
     assert all(s["file"].endswith(f"{s['name']}.toml") for s in scenes)

@@ -167,8 +167,8 @@ def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
 
 def test_cli_errors_are_one_line(capsys):
     assert main(["task", "run", "garden"]) == 2
-    names = ", ".join(available_tasks())  # the kitchen and any other installed task
-    assert names.startswith("kitchen")
+    names = ", ".join(available_tasks())  # the built-in tasks and any other installed task
+    assert names.startswith("bar, kitchen")
     assert capsys.readouterr().err.strip() == (
         f"comotion: error: task must be one of {names}, got 'garden'")
     assert main(["task", "run", "kitchen", "--episodes", "0"]) == 2

@@ -66,7 +66,7 @@ def test_list_shows_the_example_package_beside_the_kitchen(sorting_installed):
     done = comotion("task", "list")
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert lines[0].split()[0] == "kitchen"
+    assert [line.split()[0] for line in lines[:2]] == ["bar", "kitchen"]
     sorting = [line for line in lines if line.split()[0] == "sorting"]
     assert sorting == ["sorting  fasteners sorted from a bench into a bin by one gripper whose"
                        " grasps slip"]

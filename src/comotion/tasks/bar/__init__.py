@@ -28,11 +28,22 @@ from ._domain import (
 )
 from ._insert import InsertionGains, InsertionLog, insert
 from ._task import TASK, BarTask, bar_media, run_episodes
-from ._world import BAR_REST, GRASPS, MOUTH, SCENE, BarConfig, BarEpisode, BarEpisodes
+from ._world import (
+    BAR_REST,
+    FRAME_PERIODS,
+    GRASPS,
+    MOUTH,
+    SCENE,
+    BarConfig,
+    BarEpisode,
+    BarEpisodes,
+    restore,
+)
 
 __all__ = [
     "BAR_REST",
     "FAILURES",
+    "FRAME_PERIODS",
     "GOAL",
     "GRASPS",
     "LOCATIONS",
@@ -56,5 +67,6 @@ __all__ = [
     "bar_task_domain",
     "insert",
     "internal_force",
+    "restore",
     "run_episodes",
 ]

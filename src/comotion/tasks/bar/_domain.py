@@ -13,8 +13,8 @@ import numpy as np
 from ...spatial import CommonSense, ObjectLocationMemory, Ontology
 from ...task import ActionSpec, ActionTable, Executive, Skill, TaskDomain
 
-__all__ = ["FAILURES", "GOAL", "LOCATIONS", "MAX_DEVIATION", "OBJECTS", "bar_action_table", "bar_common_sense",
-           "bar_domain", "bar_executive", "bar_ontology", "bar_task_domain"]
+__all__ = ["FAILURES", "GOAL", "LOCATIONS", "MAX_DEVIATION", "OBJECTS", "bar_action_table",
+           "bar_common_sense", "bar_domain", "bar_executive", "bar_ontology", "bar_task_domain"]
 
 GOAL = "(at bar fixture)"
 """The episode's goal: the bar released with its end in the fixture (only an inserted bar can

@@ -3,47 +3,79 @@ point."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import fields
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
+from ...sim.mujoco import MujocoPlant
 from ...spatial import Ontology
-from ...task import Task, TaskDomain, TaskEpisode, episode_failure
-from ...validation import check_int
+from ...task import Task, TaskDomain, TaskEpisode
+from ...validation import check_choice, check_int
 from ._domain import FAILURES, GOAL, LOCATIONS, OBJECTS, bar_domain, bar_ontology
-from ._world import SCENE, BarConfig, BarEpisode, BarEpisodes
+from ._world import FRAME_PERIODS, SCENE, BarConfig, BarEpisode, BarEpisodes, restore
 
 __all__ = ["TASK", "BarTask", "bar_media", "run_episodes"]
 
 
-def run_episodes(config: BarConfig, n: int, seed: int, *,
-                 goal: str | None = None) -> list[BarEpisode]:
-    """``n`` seeded bar episodes in-process, one generator for everything random."""
-    runner = BarEpisodes(config, np.random.default_rng(seed))
-    return [runner.run_episode(goal) for _ in range(check_int("n", n, minimum=1))]
+def run_episodes(config: BarConfig, n: int, seed: int, *, goal: str | None = None,
+                 plant: MujocoPlant | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> list[BarEpisode]:
+    """``n`` seeded bar episodes in-process, one generator for everything random, on
+    ``plant`` (a plant of the ``bar`` scene, reused between series; default: a new one);
+    ``progress(done, n)`` after each."""
+    n = check_int("n", n, minimum=1)
+    runner = BarEpisodes(config, np.random.default_rng(seed), plant=plant)
+    episodes = []
+    for i in range(n):
+        episodes.append(runner.run_episode(goal))
+        if progress is not None:
+            progress(i + 1, n)
+    return episodes
 
 
-def bar_media(episodes: Sequence[BarEpisode]) -> dict[str, bytes]:
-    """Key frames of the first and last episode that moved the bar and a video of the last
-    (GL only; none when no episode moved it). The replay runs the recorded commands through a
-    new plant with the bar placed and grasped as in the episode."""
-    from ...render import Camera, gl_available, render_epochs
-    from ...sim.mujoco import MujocoPlant
+KEYFRAMES = 4
+"""Key frames of each shown episode."""
+FRAME_SIZE = (320, 240)  # width, height of a frame, pixels
+CAMERA = (0.75, -0.15, 0.88), 1.7, 120.0, -35.0  # lookat (m), distance (m), az, el (deg)
 
-    moved = [(i + 1, e) for i, e in enumerate(episodes) if e.commands is not None]
+
+def bar_media(episodes: Sequence[BarEpisode], *,
+              video_formats: Sequence[str] = ("mp4",)) -> dict[str, bytes]:
+    """Key frames (PNG) and a video of the first and last episode that picked the bar up,
+    drawn from the states the episodes recorded (GL only; none without).
+
+    ``episode_<k>_keyframes.png`` holds :data:`KEYFRAMES` frames of episode k side by side,
+    ``episode_<k>.<format>`` the episode at 25 frames per second of simulated time, in each of
+    ``video_formats`` (``"mp4"``: H.264, ``"webm"``: VP9).
+    """
+    from ...render import VIDEO_FORMATS, Camera, Renderer, encode_png, encode_video, gl_available
+    from ...render import grid as frame_grid
+
+    formats = [check_choice("video_formats entries", f, tuple(VIDEO_FORMATS))
+               for f in video_formats]
+    moved = [(i + 1, e) for i, e in enumerate(episodes) if len(e.states)]
     if not gl_available() or not moved:
         return {}
     shown = [moved[0], moved[-1]] if len(moved) > 1 else moved
-
-    def plant() -> MujocoPlant:
-        return MujocoPlant(SCENE)
-
-    return render_epochs(plant, [e.commands for _, e in shown],
-                         labels=[f"episode {i}" for i, _ in shown],
-                         camera=Camera((0.75, -0.1, 0.9), 2.2, -130.0, -25.0))
+    plant = MujocoPlant(SCENE)
+    fps = 1.0 / (FRAME_PERIODS * plant.dt)
+    media: dict[str, bytes] = {}
+    with Renderer(plant.model, width=FRAME_SIZE[0], height=FRAME_SIZE[1], shadows=False,
+                  camera=Camera(*CAMERA)) as renderer:
+        for number, episode in shown:
+            frames = []
+            for k, state in enumerate(episode.states):
+                restore(plant, state)
+                frames.append(renderer.render(
+                    plant.data, label=f"episode {number}  t = {k / fps:.2f} s"))
+            keys = [frames[int(k)] for k in np.round(np.linspace(0, len(frames) - 1, KEYFRAMES))]
+            media[f"episode_{number}_keyframes.png"] = encode_png(frame_grid([keys]))
+            for f in formats:
+                media[f"episode_{number}.{f}"] = encode_video(frames, fps=fps, video_format=f)
+    return media
 
 
 _OPTIONS = ("carry_s", "couple", "learn_coupling", "guided", "spread")
@@ -92,9 +124,6 @@ class BarTask(Task):
 
 
 def _task_episode(episode: BarEpisode) -> TaskEpisode:
-    result = episode.result
-    failure = None if episode.success else (
-        "misplaced" if result.status == "success" else episode_failure(result))
     summary = (f"depth {1e3 * episode.depth:.1f} mm, internal force RMS"
                f" {episode.internal_rms:.2f} N, insertion peak {episode.insertion_peak:.1f} N")
     values = {
@@ -109,7 +138,8 @@ def _task_episode(episode: BarEpisode) -> TaskEpisode:
         "bar_start_m": episode.bar_start,
         "mouth_m": episode.mouth,
     }
-    return TaskEpisode(result, episode.success, failure, summary, values, episode)
+    return TaskEpisode(episode.result, episode.success, episode.failure, summary, values,
+                       episode)
 
 
 TASK = BarTask()

@@ -28,9 +28,13 @@ What an episode does (:class:`BarEpisodes`):
    by the carry of :mod:`._carry` (a via-point DMP for the lift, G's coupled DMPs along the
    bar with F_c learned by ILC across episodes). The bar touching the post or the fixture is a
    ``collision`` (MuJoCo's contacts judge).
-5. ``insert-bar bar fixture pair``: the compliant insertion of :mod:`._insert` pushes the bar's
-   end ``depth`` into the socket (``jammed`` when the axial force exceeds the jam limit or
-   the bar stops advancing).
+5. ``insert-bar bar fixture pair``: a close look at the bar's end and the fixture's mouth
+   together measures their offset (``look_sigma`` per axis: the bar sits in the tools with the
+   grasp's error, so the tools' kinematics alone do not say where its end is); the compliant
+   insertion of :mod:`._insert` then pushes the bar's end ``depth`` into the socket from there
+   (``jammed`` when the axial force exceeds the jam limit or the bar stops advancing; it then
+   backs off, and a re-planned insertion looks again). With ``fixture_shift`` the fixture is
+   bumped by that much right after the episode's first look (the bumped-fixture series).
 6. ``release-bar bar fixture pair``: both grasps open, the bar rests by physics for
    ``settle_s``; the bar's end no longer in the socket (or the bar not held before) is
    ``dropped``.
@@ -39,12 +43,14 @@ Success: the executive's status ``success`` and the bar's TRUE end at least ``mi
 in the socket after the release, within the clearance of the hole's axis.
 
 Chosen, not given: every geometry number (the scene's stage), the grasp points 0.3 m either
-side of the bar's centre, the sighting noise 2 mm per axis, the pre-insertion gap 15 mm, the
-carry of 3 s with a via-point 12 cm above the straight line start-goal, the taught paths'
-spread 15 mm, c = 0.02 m/N and c2 = 0.1 s (G-fig8-9's c = 0.05 m/N and c2 = 0.3 s
-ring the bar: measured, 80-92 N RMS internal force in the first carry), Q = 0.99, L = 1, Q = 0.99, L = 1, the insertion's gains (:mod:`._insert`),
-the ranges of the bar's and the fixture's placement, and the memory's 6 exploration moves per
-object.
+side of the bar's centre, the sighting noise 4 mm per axis (2 mm for the close look), the
+carry's end 25 mm before the sighted mouth (the chamfer reaches 10 mm out of it, the sighting
+errs by up to about 12 mm along the bar), the carry of 3 s with a via-point 12 cm above the
+straight line start-goal, the taught paths' spread 15 mm, c = 0.02 m/N and c2 = 0.1 s
+(G-fig8-9's c = 0.05 m/N and c2 = 0.3 s ring the bar: measured, 80-92 N RMS internal force in
+the first carry), Q = 0.99, L = 1, the insertion's gains (:mod:`._insert`), the ranges of the
+bar's and the fixture's placement, the grasp tolerance 15 mm (the scene file), and the memory's
+6 exploration moves per object.
 """
 
 from __future__ import annotations
@@ -60,13 +66,14 @@ from numpy.typing import NDArray
 from ..._errors import ConvergenceError, InvalidInputError, SafetyError
 from ...sim.mujoco import MujocoPlant
 from ...spatial import ObjectLocationMemory
-from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome
+from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome, episode_failure
 from ...validation import check_int, check_number
 from ._carry import BarCarry, internal_force
 from ._domain import GOAL, bar_action_table, bar_common_sense, bar_executive, bar_ontology
 from ._insert import InsertionGains, insert
 
-__all__ = ["BAR_REST", "GRASPS", "MOUTH", "SCENE", "BarConfig", "BarEpisode", "BarEpisodes"]
+__all__ = ["BAR_REST", "FRAME_PERIODS", "GRASPS", "MOUTH", "SCENE", "BarConfig", "BarEpisode",
+           "BarEpisodes", "restore"]
 
 SCENE = "bar"
 """The bar task's MuJoCo scene (``comotion sim inspect bar``)."""
@@ -80,6 +87,8 @@ BAR_REST = np.array([0.62, 0.0, 0.845])
 MOUTH = np.array([0.86, -0.515, 0.9])
 """The fixture's mouth (centre of the socket's opening) at its nominal place, m."""
 _OBSTACLES = ("post", "fixture_", "chamfer_")  # geoms the carried bar must not touch
+FRAME_PERIODS = 8
+"""Control periods per recorded state: 25 frames per second of simulated time."""
 
 
 @dataclass(frozen=True)
@@ -102,6 +111,7 @@ class BarConfig:
     min_depth: float = 0.03
     insertion: InsertionGains = field(default_factory=InsertionGains)
     sighting_sigma: float = 0.004
+    look_sigma: float = 0.002
     look_radius: float = 0.1
     bar_range: tuple[float, float] = (0.015, 0.02)
     fixture_range: tuple[float, float, float] = (0.02, 0.01, 0.02)
@@ -111,7 +121,8 @@ class BarConfig:
     max_replans: int = 2
 
     def __post_init__(self) -> None:
-        for name in ("carry_s", "c2", "gap", "min_depth", "sighting_sigma", "look_radius",
+        for name in ("carry_s", "c2", "gap", "min_depth", "sighting_sigma", "look_sigma",
+                     "look_radius",
                      "settle_s", "l"):
             check_number(name, getattr(self, name), minimum=0.0,
                          exclusive_minimum=name not in ("c2", "l"))
@@ -155,13 +166,18 @@ class BarEpisode:
     correction : tuple of float
         The admittance's lateral correction (x, z) at the end of the last insertion, m.
     fixture_error : float
-        Distance of the sighted mouth from the true one at the insertion, m (nan: none).
+        Error of the last insertion's aim: the close look's offset of the mouth from the bar's
+        end against the true one, m (nan: no insertion).
     collided : bool
         Whether a carry touched the post or the fixture.
     internal : ndarray
         The internal force at each sample of the last carry, N (empty: none).
     commands : ndarray, shape (n, 2, 3) or None
-        The tools' commanded positions from the pickup to the end, m, for a replay.
+        The tools' commanded positions from the pickup to the end, m.
+    states : ndarray, shape (k, nq + 3)
+        The scene's state every :data:`FRAME_PERIODS` control periods from the pickup on (the
+        joint positions, then the fixture's position), for pictures (:func:`restore`; empty:
+        the bar was never picked up).
     bar_start, mouth : ndarray, shape (3,)
         The bar's true centre on the stands and the fixture's true mouth, m.
     """
@@ -178,8 +194,17 @@ class BarEpisode:
     collided: bool
     internal: NDArray[np.float64]
     commands: NDArray[np.float64] | None
+    states: NDArray[np.float64]
     bar_start: NDArray[np.float64]
     mouth: NDArray[np.float64]
+
+    @property
+    def failure(self) -> str | None:
+        """None on success, ``"misplaced"`` when the executive reached its goal but the bar's
+        true end is not in the socket, else the executive's failure kind."""
+        if self.success:
+            return None
+        return "misplaced" if self.result.status == "success" else episode_failure(self.result)
 
 
 class BarEpisodes:
@@ -283,7 +308,14 @@ class BarEpisodes:
     def _step(self, command: NDArray[np.float64]) -> Any:
         self._measurement = self.plant.step(command)
         self._episode["commands"].append(command)
+        self._record()
         return self._measurement
+
+    def _record(self) -> None:
+        """Keep the scene's state every :data:`FRAME_PERIODS` control periods."""
+        if (len(self._episode["commands"]) - 1) % FRAME_PERIODS == 0:
+            self._episode["states"].append(np.r_[self.plant.data.qpos,
+                                                 self.plant.model.body_pos[self._fixture]])
 
     # ------------------------------------------------------------------------ skills
     def _pickup(self, call: SkillCall) -> StepOutcome:
@@ -296,6 +328,8 @@ class BarEpisodes:
         self.plant.place_object("bar", self._episode["bar_start"])
         self._measurement = self.plant.measure()
         self._episode["commands"] = [tools]
+        self._episode["states"] = []
+        self._record()
         try:
             distances = [self.plant.grasp(name) for name in self.plant.grasp_names]
         except InvalidInputError as error:
@@ -340,14 +374,16 @@ class BarEpisodes:
     def _insert(self, call: SkillCall) -> StepOutcome:
         if self._measurement is None or not any(self._measurement.extra["grasps_closed"]):
             return StepOutcome("skill_failed", (), "the bar is not held")
-        seen = self.sight("fixture", self.plant.data.site_xpos[self._mouth_site].copy()).mean
+        data = self.plant.data
+        true = data.site_xpos[self._mouth_site] - data.site_xpos[self._tip]
+        seen = true + self.rng.normal(0.0, self.config.look_sigma, 3)  # the close look
         shift = np.asarray(self.config.fixture_shift)
         if np.any(shift) and not self._episode["bumped"]:  # once, after the robot looked
             self._set_fixture(self.plant.model.body_pos[self._fixture] + shift)
             self._episode["bumped"] = True
-        true = self.plant.data.site_xpos[self._mouth_site]
-        self._episode["fixture_error"] = float(np.linalg.norm(seen - true))
-        target = seen + [0.0, HALF_LENGTH, 0.0] + GRASPS
+        self._episode["fixture_error"] = float(np.linalg.norm(
+            seen - (data.site_xpos[self._mouth_site] - data.site_xpos[self._tip])))
+        target = self._measurement.position + seen
         try:
             log = insert(_Recorder(self), self._measurement, self.gains, target)
         except (InvalidInputError, SafetyError) as error:
@@ -382,7 +418,8 @@ class BarEpisodes:
         """One episode towards ``goal`` (default :data:`GOAL`)."""
         bar, mouth = self._place()
         self._set_fixture(mouth)
-        self._episode = {"commands": None, "internal": np.empty(0), "collided": False,
+        self._episode = {"commands": None, "states": [], "internal": np.empty(0),
+                         "collided": False,
                          "insertion": None, "fixture_error": math.nan, "bumped": False,
                          "bar_start": bar}
         self._measurement = None
@@ -400,7 +437,17 @@ class BarEpisodes:
             log.peak_axial if log is not None else math.nan,
             tuple(float(v) for v in log.correction) if log is not None else (0.0, 0.0),
             e["fixture_error"], e["collided"], internal,
-            None if e["commands"] is None else np.array(e["commands"]), bar, mouth)
+            None if e["commands"] is None else np.array(e["commands"]),
+            np.array(e["states"]).reshape(len(e["states"]), -1), bar, mouth)
+
+
+def restore(plant: MujocoPlant, state: NDArray[np.float64]) -> None:
+    """Put ``plant`` (of the ``bar`` scene) in a state of :attr:`BarEpisode.states`
+    (kinematics only), e.g. to draw it."""
+    model = plant.model
+    plant.data.qpos[:] = state[:model.nq]
+    model.body_pos[model.body("fixture").id] = state[model.nq:model.nq + 3]
+    mujoco.mj_forward(model, plant.data)
 
 
 class _Recorder:
