@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ...dmp import minimum_jerk
 from ...validation import check_array, check_number
 
 __all__ = ["InsertionGains", "InsertionLog", "insert"]
@@ -155,8 +156,7 @@ def _move(plant: Any, source: NDArray[np.float64], destination: NDArray[np.float
     """Command the tools from ``source`` to ``destination`` (2, 3), m, along a minimum-jerk
     path of ``duration`` s; the commands given and the last measurement."""
     n = max(1, int(round(duration / float(plant.dt))))
-    s = np.arange(1, n + 1) / n
-    blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+    blend = minimum_jerk(np.arange(n + 1, dtype=np.float64), 0.0, 1.0)[1:]
     commands = [source + b * (destination - source) for b in blend]
     measurement = None
     for command in commands:
