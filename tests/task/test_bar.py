@@ -29,10 +29,21 @@ PLAN = ["pickup-bar bar stands pair", "carry-bar bar stands fixture pair",
 
 
 @pytest.fixture(scope="module")
-def learned():
+def plant():
+    """One plant of the bar scene for every series of this module (each places its world)."""
+    return MujocoPlant("bar")
+
+
+@pytest.fixture(scope="module")
+def learned(plant):
     """Three episodes with the ILC learning, and the runner (its plant) after them."""
-    runner = BarEpisodes(BarConfig(), np.random.default_rng(0))
+    runner = BarEpisodes(BarConfig(), np.random.default_rng(0), plant=plant)
     return [runner.run_episode() for _ in range(3)], runner
+
+
+def _first(episode, action):
+    """The record of the episode's first ``action`` step."""
+    return next(r for r in episode.result.steps if r.call.step.action == action)
 
 
 def _bar_end(plant: MujocoPlant) -> tuple[float, float]:
@@ -61,11 +72,11 @@ def test_the_bar_ends_in_the_socket_released_and_at_rest(learned):
     assert np.all(np.abs(measurement.force[:, 2]) < 0.5)  # the arms carry none of its weight
 
 
-def test_the_ilc_lowers_the_internal_force_and_without_it_the_force_stays(learned):
+def test_the_ilc_lowers_the_internal_force_and_without_it_the_force_stays(learned, plant):
     episodes, _ = learned
     rms = [e.internal_rms for e in episodes]
     assert rms[1] < 0.3 * rms[0] and rms[2] < 0.15 * rms[0]
-    fixed = run_episodes(BarConfig(learn_coupling=False), 3, 0)
+    fixed = run_episodes(BarConfig(learn_coupling=False), 3, 0, plant=plant)
     assert fixed[0].internal_rms == pytest.approx(rms[0], rel=0.02)
     assert min(e.internal_rms for e in fixed) > 0.8 * fixed[0].internal_rms
     assert all(e.success for e in fixed)
@@ -78,28 +89,64 @@ def test_internal_force_is_the_bar_s_tension():
     assert internal_force(-force).tolist() == [-3.0]
 
 
-def test_force_guidance_inserts_what_position_control_jams():
-    # the fixture 12 mm off after the look: beyond the clearance, within the chamfer
-    shifted = dict(fixture_shift=(0.012, 0.0, 0.0), max_replans=0)
-    guided = run_episodes(BarConfig(**shifted), 1, 3)[0]
-    assert guided.success and guided.insertion_peak < 10.5  # the push limit, 10 N
-    assert 0.006 < guided.correction[0] <= 0.0125  # the admittance moved the bar's end +x
-    stiff = run_episodes(BarConfig(guided=False, **shifted), 1, 3)[0]
-    assert not stiff.success and stiff.failure == "jammed"
-    insertion = next(r for r in stiff.result.steps if r.call.step.action == "insert-bar")
+def test_force_guidance_inserts_with_a_fraction_of_the_force_of_position_control(plant):
+    # the fixture 10 mm off after the look: beyond the 2.5 mm clearance, within the chamfer
+    shifted = dict(fixture_shift=(0.010, 0.0, 0.0), max_replans=0)
+    guided = run_episodes(BarConfig(**shifted), 1, 3, plant=plant)[0]
+    assert guided.success and guided.insertion_peak < 10.5  # the approach's push stops at 10 N
+    assert 0.005 < guided.correction[0] <= 0.0125  # the admittance moved the bar's end +x
+    stiff = run_episodes(BarConfig(guided=False, **shifted), 1, 3, plant=plant)[0]
+    assert stiff.success and stiff.correction == (0.0, 0.0)
+    assert stiff.insertion_peak > 2.5 * guided.insertion_peak
+
+
+def test_beyond_the_chamfer_both_approaches_jam_each_by_its_own_limit(plant):
+    shifted = dict(fixture_shift=(0.015, 0.0, 0.0), max_replans=0)
+    guided = run_episodes(BarConfig(**shifted), 1, 3, plant=plant)[0]
+    assert guided.failure == "jammed" and guided.insertion_peak < 10.5
+    assert re.fullmatch(r"no progress for 1 s at axial force \d+\.\d N, \d+\.\d mm short;"
+                        r" peak axial force \d+\.\d N",
+                        _first(guided, "insert-bar").outcome.message)
+    stiff = run_episodes(BarConfig(guided=False, **shifted), 1, 3, plant=plant)[0]
+    assert stiff.failure == "jammed" and stiff.insertion_peak > 20.0
     assert re.fullmatch(r"axial force \d+\.\d N exceeded the jam limit 20 N; peak axial force"
-                        r" \d+\.\d N", insertion.outcome.message)
-    assert stiff.insertion_peak > 20.0
+                        r" \d+\.\d N", _first(stiff, "insert-bar").outcome.message)
 
 
-def test_a_fixture_bumped_beyond_reach_jams_and_a_new_look_recovers():
-    episode = run_episodes(BarConfig(fixture_shift=(0.03, 0.0, 0.0)), 1, 4)[0]
+def test_a_fixture_bumped_beyond_reach_jams_and_a_new_look_recovers(plant):
+    episode = run_episodes(BarConfig(fixture_shift=(0.03, 0.0, 0.0)), 1, 4, plant=plant)[0]
     inserts = [r for r in episode.result.steps if r.call.step.action == "insert-bar"]
     assert inserts[0].outcome.failure == "jammed"
     assert re.fullmatch(r"no progress for 1 s at axial force \d+\.\d N, \d+\.\d mm short;"
                         r" peak axial force \d+\.\d N", inserts[0].outcome.message)
     assert episode.result.replans >= 1 and inserts[-1].outcome.success
     assert episode.success and episode.depth >= 0.03
+
+
+def test_a_carry_without_the_lift_hits_the_post(plant):
+    episode = run_episodes(BarConfig(via_height=0.0, max_replans=0), 1, 0, plant=plant)[0]
+    carry = _first(episode, "carry-bar")
+    assert episode.failure == "collision" and episode.collided
+    assert carry.outcome.message.startswith("the bar touched post; internal force RMS")
+
+
+def test_a_grasp_beyond_the_tolerance_is_refused_by_the_plant(plant):
+    episode = run_episodes(BarConfig(sighting_sigma=0.03, max_replans=0), 1, 1, plant=plant)[0]
+    pickup = _first(episode, "pickup-bar")
+    assert episode.failure == "grasp_missed" and episode.commands is not None
+    assert re.fullmatch(r"grasp 'left_grip': the tool tip of arm 'left' is \d+\.\d mm from site"
+                        r" 'bar_left' of 'bar', farther than the grasp tolerance 15\.0 mm",
+                        pickup.outcome.message)
+    assert plant.measure().extra["grasps_closed"] == ()  # nothing stays half grasped
+
+
+def test_a_bar_released_too_shallow_is_dropped(plant):
+    shallow = BarConfig(insertion=InsertionGains(depth=0.01), max_replans=0)
+    episode = run_episodes(shallow, 1, 0, plant=plant)[0]
+    release = _first(episode, "release-bar")
+    assert episode.failure == "dropped" and episode.depth < 0.03
+    assert re.fullmatch(r"the bar's end is \d+\.\d mm in the socket, \d+\.\d mm off its axis",
+                        release.outcome.message)
 
 
 def test_the_task_is_registered_with_its_own_failures():

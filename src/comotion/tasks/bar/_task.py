@@ -39,7 +39,7 @@ def run_episodes(config: BarConfig, n: int, seed: int, *, goal: str | None = Non
 KEYFRAMES = 4
 """Key frames of each shown episode."""
 FRAME_SIZE = (320, 240)  # width, height of a frame, pixels
-CAMERA = (0.75, -0.15, 0.88), 1.7, 120.0, -35.0  # lookat (m), distance (m), az, el (deg)
+CAMERA = (0.83, -0.15, 0.88), 1.7, 120.0, -35.0  # lookat (m), distance (m), az, el (deg)
 
 
 def bar_media(episodes: Sequence[BarEpisode], *,
@@ -48,7 +48,8 @@ def bar_media(episodes: Sequence[BarEpisode], *,
     drawn from the states the episodes recorded (GL only; none without).
 
     ``episode_<k>_keyframes.png`` holds :data:`KEYFRAMES` frames of episode k side by side,
-    ``episode_<k>.<format>`` the episode at 25 frames per second of simulated time, in each of
+    ``episode_<k>.<format>`` the episode in real time (a frame every :data:`FRAME_PERIODS`
+    control periods), in each of
     ``video_formats`` (``"mp4"``: H.264, ``"webm"``: VP9).
     """
     from ...render import VIDEO_FORMATS, Camera, Renderer, encode_png, encode_video, gl_available

@@ -82,13 +82,14 @@ GRASPS = np.array([[0.0, 0.3, 0.0], [0.0, -0.3, 0.0]])
 """The grasp points (left, right) in the bar's frame, m (the bar's axis is y)."""
 HALF_LENGTH = 0.5  # the bar's end (its tip) from its centre along -y, m
 CLEARANCE = 0.0025  # the socket's clearance on each side of the bar, m
-BAR_REST = np.array([0.62, 0.0, 0.845])
+BAR_REST = np.array([0.70, 0.0, 0.845])
 """The bar's centre resting on the stands at its nominal place, m."""
-MOUTH = np.array([0.86, -0.515, 0.9])
+MOUTH = np.array([0.94, -0.515, 0.9])
 """The fixture's mouth (centre of the socket's opening) at its nominal place, m."""
 _OBSTACLES = ("post", "fixture_", "chamfer_")  # geoms the carried bar must not touch
-FRAME_PERIODS = 8
-"""Control periods per recorded state: 25 frames per second of simulated time."""
+FRAME_PERIODS = 16
+"""Control periods per recorded state: 12.5 frames per second of simulated time (software GL
+draws each frame; the bar moves slowly)."""
 
 
 @dataclass(frozen=True)

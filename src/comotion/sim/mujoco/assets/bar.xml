@@ -16,14 +16,14 @@
   <worldbody>
     <geom name="stand" type="box" pos="0.1 0 0.34" size="0.1 0.55 0.34" rgba="0.3 0.3 0.35 1"/>
     <!-- stands: tops at z = 0.83 m, the bar's centre resting at 0.845 m -->
-    <geom name="stand_left" type="box" pos="0.62 0.15 0.415" size="0.03 0.03 0.415"
+    <geom name="stand_left" type="box" pos="0.70 0.15 0.415" size="0.03 0.03 0.415"
           friction="0.5 0.005 0.0001" rgba="0.45 0.4 0.35 1"/>
-    <geom name="stand_right" type="box" pos="0.62 -0.15 0.415" size="0.03 0.03 0.415"
+    <geom name="stand_right" type="box" pos="0.70 -0.15 0.415" size="0.03 0.03 0.415"
           friction="0.5 0.005 0.0001" rgba="0.45 0.4 0.35 1"/>
     <!-- the obstacle: a post with its top at z = 0.90 m between the stands and the fixture -->
-    <geom name="post" type="box" pos="0.74 0 0.45" size="0.025 0.05 0.45" rgba="0.7 0.3 0.2 1"/>
+    <geom name="post" type="box" pos="0.82 0 0.45" size="0.025 0.05 0.45" rgba="0.7 0.3 0.2 1"/>
     <!-- the fixture on its pedestal: mouth centre at the body origin, hole along -y -->
-    <body name="fixture" pos="0.86 -0.515 0.9">
+    <body name="fixture" pos="0.94 -0.515 0.9">
       <geom name="fixture_top" class="fixture" pos="0 -0.045 0.0425" size="0.0675 0.045 0.025"/>
       <geom name="fixture_bottom" class="fixture" pos="0 -0.045 -0.0425" size="0.0675 0.045 0.025"/>
       <geom name="fixture_front" class="fixture" pos="0.0425 -0.045 0" size="0.025 0.045 0.0175"/>
@@ -44,7 +44,7 @@
       <geom name="cradle_post" class="fixture" pos="0 0.915 -0.456" size="0.012 0.012 0.425"/>
       <site name="fixture_mouth" pos="0 0 0" size="0.005"/>
     </body>
-    <body name="bar" pos="0.62 0 0.845">
+    <body name="bar" pos="0.70 0 0.845">
       <freejoint name="bar_free"/>
       <geom name="bar_geom" type="box" size="0.015 0.5 0.015" mass="1.0"
             friction="0.3 0.005 0.0001" rgba="0.8 0.75 0.2 1"/>
