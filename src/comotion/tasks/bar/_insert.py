@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..._errors import InvalidInputError
 from ...dmp import minimum_jerk
 from ...validation import check_array, check_number
 
@@ -100,6 +101,8 @@ def insert(plant: Any, measurement: Any, gains: InsertionGains,
     (the bar's weight sags them); then the approach runs until the tools are ``gains.depth``
     beyond ``target``. A jammed or timed-out insertion backs off to the approach's start.
     """
+    if not isinstance(gains, InsertionGains):
+        raise InvalidInputError(f"gains must be an InsertionGains, got {type(gains).__name__}")
     target = check_array("target", target, shape=(2, 3))
     dt = float(plant.dt)
     sag = np.asarray(measurement.extra["target_3d"]) - np.asarray(measurement.position)

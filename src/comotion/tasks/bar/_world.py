@@ -67,7 +67,7 @@ from ..._errors import ConvergenceError, InvalidInputError, SafetyError
 from ...sim.mujoco import MujocoPlant
 from ...spatial import ObjectLocationMemory
 from ...task import EpisodeResult, Sighting, SkillCall, StepOutcome, episode_failure
-from ...validation import check_int, check_number
+from ...validation import check_array, check_int, check_number
 from ._carry import BarCarry, internal_force
 from ._domain import GOAL, bar_action_table, bar_common_sense, bar_executive, bar_ontology
 from ._insert import InsertionGains, insert
@@ -360,7 +360,7 @@ class BarEpisodes:
                 measurement = self._step(self.carry.step(self._measurement))
                 forces.append(measurement.force.copy())
                 touched = touched or self._touching()
-        except (InvalidInputError, SafetyError) as error:
+        except (InvalidInputError, SafetyError, ConvergenceError) as error:
             return StepOutcome("command_refused", (), f"carry stopped: {error}")
         self.carry.finish(self._measurement)
         internal = internal_force(np.array(forces))
@@ -387,7 +387,7 @@ class BarEpisodes:
         target = self._measurement.position + seen
         try:
             log = insert(_Recorder(self), self._measurement, self.gains, target)
-        except (InvalidInputError, SafetyError) as error:
+        except (InvalidInputError, SafetyError, ConvergenceError) as error:
             return StepOutcome("command_refused", (), f"insertion stopped: {error}")
         self._episode["insertion"] = log
         text = f"{log.message}; peak axial force {log.peak_axial:.1f} N"
@@ -446,6 +446,7 @@ def restore(plant: MujocoPlant, state: NDArray[np.float64]) -> None:
     """Put ``plant`` (of the ``bar`` scene) in a state of :attr:`BarEpisode.states`
     (kinematics only), e.g. to draw it."""
     model = plant.model
+    state = check_array("state", state, shape=(model.nq + 3,))
     plant.data.qpos[:] = state[:model.nq]
     model.body_pos[model.body("fixture").id] = state[model.nq:model.nq + 3]
     mujoco.mj_forward(model, plant.data)
