@@ -13,6 +13,8 @@
   MuJoCo carry with the person and the ILC update), beside the real time of the carried motion
   (the episode is faster than real time when the ratio is above 1).
 - Hebbian carry: one carry of K's learner beside one of G's ILC (same plant, person, path).
+- Bar: one whole X-bar episode in-process (grasps, the carry over the post with the ILC update,
+  the compliant insertion, the release and rest), beside the real time of its simulated motion.
 """
 
 from __future__ import annotations
@@ -196,6 +198,25 @@ def bench_hebbian_carry(quick: bool) -> list[dict[str, Any]]:
                 notes="InteractiveAgent.step per sample on the net wrist force, 2 kHz physics")]
 
 
+def bench_bar(quick: bool) -> list[dict[str, Any]]:
+    from comotion.tasks.bar import BarConfig, BarEpisodes
+
+    runner = BarEpisodes(BarConfig(), np.random.default_rng(0))
+    motions = []
+
+    def once() -> None:
+        episode = runner.run_episode()
+        if not episode.success:
+            raise RuntimeError(f"benchmark bar episode ended {episode.result.status}")
+        motions.append(len(episode.commands) * runner.plant.dt)
+
+    seconds = median_seconds(once, repeat=2 if quick else 5)
+    motion = float(np.median(motions))
+    return [row(f"X-bar episode in-process ({motion:.1f} s of simulated motion)", seconds,
+                peer="real time of its motion", peer_seconds=motion,
+                notes="grasps, via-point carry with ILC, compliant insertion, release, 2 kHz")]
+
+
 def run(quick: bool) -> list[dict[str, Any]]:
-    return (bench_planner(quick) + bench_episode(quick) + bench_kitchen(quick)
+    return (bench_planner(quick) + bench_episode(quick) + bench_kitchen(quick) + bench_bar(quick)
             + bench_hebbian_carry(quick))

@@ -19,9 +19,11 @@ What an episode does (:class:`BarEpisodes`):
 2. Each episode places the bar on the stands (its centre shifted within ``bar_range``) and the
    fixture (its mouth within ``fixture_range`` of its nominal place); the camera sights the
    bar and the executive is given the goal ``(at bar fixture)``.
-3. ``pickup-bar bar stands pair``: the arms' tools go to the grasp points of the sighted bar
-   and both grasps close (the plant refuses a grasp whose tool tip is beyond its tolerance
-   from the grasp point: ``grasp_missed``).
+3. ``pickup-bar bar stands pair``: the arms' tools are placed at the grasp points of the
+   sighted bar (the plant's reset puts them there by IK and lets them settle; the approach
+   itself is not simulated), the bar is put at its true place on the stands, and both grasps
+   close (the plant refuses a grasp whose tool tip is beyond its tolerance from the grasp
+   point: ``grasp_missed``).
 4. ``carry-bar bar stands fixture pair``: the camera looks where the grounded fixture is and
    sights the fixture's mouth (nothing within ``look_radius``: ``skill_failed``); the bar is
    carried over the post to the pre-insertion pose, its end ``gap`` before the sighted mouth,
@@ -36,15 +38,16 @@ What an episode does (:class:`BarEpisodes`):
    backs off, and a re-planned insertion looks again). With ``fixture_shift`` the fixture is
    bumped by that much right after the episode's first look (the bumped-fixture series).
 6. ``release-bar bar fixture pair``: both grasps open, the bar rests by physics for
-   ``settle_s``; the bar's end no longer in the socket (or the bar not held before) is
-   ``dropped``.
+   ``settle_s`` (its other end on the fixture's cradle); the bar's end less than
+   ``min_depth`` in the socket or off its axis by more than the clearance (and 2 mm), or a
+   bar not held when the release began, is ``dropped``.
 
 Success: the executive's status ``success`` and the bar's TRUE end at least ``min_depth`` deep
 in the socket after the release, within the clearance of the hole's axis.
 
 Chosen, not given: every geometry number (the scene's stage), the grasp points 0.3 m either
 side of the bar's centre, the sighting noise 4 mm per axis (2 mm for the close look), the
-carry's end 25 mm before the sighted mouth (the chamfer reaches 10 mm out of it, the sighting
+carry's end 25 mm before the sighted mouth (the chamfer reaches about 9 mm out of it, the sighting
 errs by up to about 12 mm along the bar), the carry of 3 s with a via-point 12 cm above the
 straight line start-goal, the taught paths' spread 15 mm, c = 0.02 m/N and c2 = 0.1 s
 (G-fig8-9's c = 0.05 m/N and c2 = 0.3 s ring the bar: measured, 80-92 N RMS internal force in
