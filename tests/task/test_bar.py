@@ -193,10 +193,19 @@ def test_cli_lists_and_runs_the_bar_task(capsys, tmp_path):
     rows = data["episodes"]
     assert all(row["success"] and row["depth_m"] >= 0.03 for row in rows)
     assert rows[1]["internal_rms_N"] < 0.3 * rows[0]["internal_rms_N"]
-    if gl_available():  # key frames and a video of each episode, drawn from recorded states
-        first, last = ((tmp_path / f"episode_{k}_keyframes.png").read_bytes() for k in (1, 2))
-        assert first[:4] == b"\x89PNG" and first != last
-        assert (tmp_path / "episode_2.mp4").stat().st_size > 1000
+    if gl_available():  # key frames of both episodes and a video of the last, drawn from
+        # the states they recorded
+        import imageio.v2 as imageio
+
+        keys = imageio.imread(tmp_path / "keyframes.png")
+        assert keys.shape == (2 * 240 + 4, 4 * 320 + 3 * 4, 3)  # a row of 4 per episode
+        assert not np.array_equal(keys[:240], keys[244:])  # the episodes differ
+        reader = imageio.get_reader(tmp_path / "last_episode.mp4", format="FFMPEG")
+        try:
+            frames = list(reader)
+        finally:
+            reader.close()
+        assert frames[0].shape == (240, 320, 3) and len(frames) > 60  # > 5 s at 12.5 fps
     assert main(["task", "run", "bar", "--set", "guided=sometimes"]) == 2
     assert capsys.readouterr().err.strip() == (
         "comotion: error: option guided must be a bool, got 'sometimes'")

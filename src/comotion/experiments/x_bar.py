@@ -131,7 +131,7 @@ def run(params: XBarParams, ctx: RunContext) -> ExperimentResult:
     plant = MujocoPlant(SCENE)
     episodes = run_episodes(config, params.episodes, seed, plant=plant, progress=ctx.progress)
     main = _summary(episodes)
-    media = bar_media(episodes) if params.video else {}
+    media = bar_media(episodes, video_formats=("webm",)) if params.video else {}  # browsers
 
     def series(n: int, **changes: Any) -> dict[str, Any]:
         return _summary(run_episodes(replace(config, **changes), n, seed, plant=plant))

@@ -9,6 +9,7 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...sim.mujoco import MujocoPlant
 from ...spatial import Ontology
@@ -44,13 +45,13 @@ CAMERA = (0.83, -0.15, 0.88), 1.7, 120.0, -35.0  # lookat (m), distance (m), az,
 
 def bar_media(episodes: Sequence[BarEpisode], *,
               video_formats: Sequence[str] = ("mp4",)) -> dict[str, bytes]:
-    """Key frames (PNG) and a video of the first and last episode that picked the bar up,
-    drawn from the states the episodes recorded (GL only; none without).
+    """Key frames (PNG) of the first and last episode that picked the bar up and a video of
+    the last, drawn from the states the episodes recorded (GL only; none without).
 
-    ``episode_<k>_keyframes.png`` holds :data:`KEYFRAMES` frames of episode k side by side,
-    ``episode_<k>.<format>`` the episode in real time (a frame every :data:`FRAME_PERIODS`
-    control periods), in each of
-    ``video_formats`` (``"mp4"``: H.264, ``"webm"``: VP9).
+    ``keyframes.png`` holds one row of :data:`KEYFRAMES` frames per episode shown (evenly
+    spaced from the pickup to the end), ``last_episode.<format>`` the last episode in real
+    time (a frame every :data:`FRAME_PERIODS` control periods), in each of ``video_formats``
+    (``"mp4"``: H.264, ``"webm"``: VP9).
     """
     from ...render import VIDEO_FORMATS, Camera, Renderer, encode_png, encode_video, gl_available
     from ...render import grid as frame_grid
@@ -63,20 +64,21 @@ def bar_media(episodes: Sequence[BarEpisode], *,
     shown = [moved[0], moved[-1]] if len(moved) > 1 else moved
     plant = MujocoPlant(SCENE)
     fps = 1.0 / (FRAME_PERIODS * plant.dt)
-    media: dict[str, bytes] = {}
     with Renderer(plant.model, width=FRAME_SIZE[0], height=FRAME_SIZE[1], shadows=False,
                   camera=Camera(*CAMERA)) as renderer:
-        for number, episode in shown:
-            frames = []
-            for k, state in enumerate(episode.states):
-                restore(plant, state)
-                frames.append(renderer.render(
-                    plant.data, label=f"episode {number}  t = {k / fps:.2f} s"))
-            keys = [frames[int(k)] for k in np.round(np.linspace(0, len(frames) - 1, KEYFRAMES))]
-            media[f"episode_{number}_keyframes.png"] = encode_png(frame_grid([keys]))
-            for f in formats:
-                media[f"episode_{number}.{f}"] = encode_video(frames, fps=fps, video_format=f)
-    return media
+
+        def draw(number: int, episode: BarEpisode, k: int) -> NDArray[np.uint8]:
+            restore(plant, episode.states[k])
+            return renderer.render(plant.data, label=f"episode {number}  t = {k / fps:.2f} s")
+
+        rows = [[draw(number, episode, int(k)) for k in
+                 np.round(np.linspace(0, len(episode.states) - 1, KEYFRAMES))]
+                for number, episode in shown]
+        number, last = shown[-1]
+        video = [draw(number, last, k) for k in range(len(last.states))]
+    return {"keyframes.png": encode_png(frame_grid(rows)),
+            **{f"last_episode.{f}": encode_video(video, fps=fps, video_format=f)
+               for f in formats}}
 
 
 _OPTIONS = ("carry_s", "couple", "learn_coupling", "guided", "spread")
