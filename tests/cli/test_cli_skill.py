@@ -248,8 +248,8 @@ def test_skill_run_of_an_ilc_learns_the_coupling(capsys, tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--scene", "garage"], "unknown scene 'garage'; known scenes: kitchen, lid, obstacles,"
-                                " stick, table-contact"),
+        (["--scene", "garage"], "unknown scene 'garage'; known scenes: bar, kitchen, lid,"
+                                " obstacles, stick, table-contact"),
         (["--scene", "table-contact", "--epochs", "0"], "epochs must be"),
         (["--scene", "stick"], "skill must be a DMP with 3 dimensions"),
     ],

@@ -13,13 +13,13 @@ from comotion.cli import main
 def test_scenes_are_listed(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["sim", "scenes", "--json"]) == 0
     names = [s["name"] for s in json.loads(capsys.readouterr().out)["scenes"]]
-    assert names == ["kitchen", "lid", "obstacles", "stick", "table-contact"]
+    assert names == ["bar", "kitchen", "lid", "obstacles", "stick", "table-contact"]
 
 
 def test_unknown_scene_exits_2_with_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["sim", "serve", "--scene", "garage", "--port", "0"]) == 2
     err = capsys.readouterr().err
-    assert err == ("comotion: error: unknown scene 'garage'; known scenes: kitchen, lid, "
+    assert err == ("comotion: error: unknown scene 'garage'; known scenes: bar, kitchen, lid, "
                    "obstacles, stick, table-contact\n")
 
 
