@@ -202,7 +202,7 @@ def test_cli_lists_and_runs_the_bar_task(capsys, tmp_path):
         assert not np.array_equal(keys[:240], keys[244:])  # the episodes differ
         reader = imageio.get_reader(tmp_path / "last_episode.mp4", format="FFMPEG")
         try:
-            frames = list(reader)
+            frames = [frame for frame in reader]  # list() would ask its length: inf
         finally:
             reader.close()
         assert frames[0].shape == (240, 320, 3) and len(frames) > 60  # > 5 s at 12.5 fps
