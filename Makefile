@@ -81,7 +81,8 @@ demo: $(ENV_STAMP)
 
 test: $(ENV_STAMP) $(RS_STAMP)
 	$(BIN)/python -m pytest -n 2 -q
-	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest -n 2 -q tests/robosuite_tasks tests/test_lock.py
+	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest -n 2 -q tests/robosuite_tasks tests/test_lock.py \
+		tests/experiments/test_measured_unchanged.py
 
 test-latest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest

@@ -2,7 +2,25 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from comotion import versions
+from comotion.sim.robosuite import robosuite_available
+
+DATA = Path(__file__).parent / "data"
+
+
+def recorded_here(experiment_id: str) -> bool:
+    """Whether this environment records ``experiment_id``'s quick values: robosuite's
+    experiments (``RS-``) are recorded where robosuite is installed (``.venv-robosuite``, its
+    own lock, ``make test`` runs the comparison there too), every other one where it is not."""
+    return experiment_id.startswith("RS-") == robosuite_available()
+
+
+def data_file() -> Path:
+    """The file of this environment's recorded quick values (see :func:`recorded_here`)."""
+    name = "measured_quick_robosuite.json" if robosuite_available() else "measured_quick.json"
+    return DATA / name
 
 
 def processor() -> str:

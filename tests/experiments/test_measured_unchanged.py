@@ -18,7 +18,8 @@ value beyond the order in which it adds floats). In any other environment:
   G-fig15-16-physics move by 24 % while every check keeps its verdict; what those experiments
   claim is what their checks test, with the papers' tolerances.
 
-The test output says which comparison ran.
+The test output says which comparison ran. robosuite's experiments (``RS-``) are recorded in
+``.venv-robosuite``, in ``measured_quick_robosuite.json`` (``make test`` runs this file there too).
 
 Regenerate the data file with ``tests/experiments/data/update_measured_quick.py`` only when a
 change is intended, or in a new environment (the locked one of ``locks/``).
@@ -28,13 +29,12 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import pytest
-from measured_environment import environment, environment_differences
+from measured_environment import data_file, environment, environment_differences, recorded_here
 
-DATA = json.loads((Path(__file__).parent / "data" / "measured_quick.json").read_text())
+DATA = json.loads(data_file().read_text())
 RECORDED: dict[str, Any] = DATA["experiments"]
 RECORDED_VERDICTS: dict[str, list[list[Any]]] = DATA["verdicts"]
 RECORDED_ENVIRONMENT: dict[str, str] = DATA["environment"]
@@ -54,7 +54,8 @@ ROUNDING_SENSITIVE = {"G-fig8-9-physics": 0.15}
 
 def simulated(experiment_id: str) -> bool:
     """Whether the experiment's values come out of a MuJoCo simulation."""
-    return experiment_id.endswith("-physics") or experiment_id in ("X-kitchen", "X-bar")
+    return (experiment_id.endswith("-physics") or experiment_id.startswith("RS-")
+            or experiment_id in ("X-kitchen", "X-bar"))
 
 
 def shape(value: Any) -> Any:
@@ -179,5 +180,5 @@ def test_quick_measured_values_are_unchanged(experiment_id: str, quick_record,
 def test_every_experiment_has_recorded_values() -> None:
     from comotion.experiments import list_experiments
 
-    ids = sorted(e.id for e in list_experiments())
+    ids = sorted(e.id for e in list_experiments() if recorded_here(e.id))
     assert ids == sorted(RECORDED) == sorted(RECORDED_VERDICTS)

@@ -9,7 +9,9 @@ Usage (from the repository root)::
     .venv/bin/python tests/experiments/data/update_measured_quick.py --from DIR  # read a run
     .venv/bin/python tests/experiments/data/update_measured_quick.py --only X-kitchen S-plan
 
-Regenerate only when a change of measured values is intended, and say so in the commit.
+Run with ``.venv-robosuite/bin/python`` it records robosuite's experiments (``RS-``) in
+``measured_quick_robosuite.json``. Regenerate only when a change of measured values is
+intended, and say so in the commit.
 """
 
 from __future__ import annotations
@@ -21,15 +23,16 @@ from pathlib import Path
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
-DATA_FILE = HERE / "measured_quick.json"
 sys.path.insert(0, str(HERE.parent))
-from measured_environment import environment  # noqa: E402
+from measured_environment import data_file, environment, recorded_here  # noqa: E402
+
+DATA_FILE = data_file()
 
 
 def metrics_from_runs(only: list[str] | None = None) -> dict[str, dict[str, Any]]:
     from comotion.experiments import list_experiments, run_experiment
 
-    ids = [e.id for e in list_experiments()] if only is None else only
+    ids = [e.id for e in list_experiments() if recorded_here(e.id)] if only is None else only
     return {i: run_experiment(i, quick=True).metrics for i in ids}
 
 
