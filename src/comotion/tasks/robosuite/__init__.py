@@ -1,7 +1,8 @@
 """Cooperative skills on robosuite's two-arm tasks, their scores and the dispatch by task.
 
 :data:`SKILLS` maps each robosuite task name to its skill factory (TwoArmLift:
-:class:`LiftSkill`); :func:`run_episodes` runs a skill for a number of seeded episodes on a
+:class:`LiftSkill`, TwoArmPegInHole: :class:`PegInHoleSkill`, TwoArmHandover:
+:class:`HandoverSkill`); :func:`run_episodes` runs a skill for a number of seeded episodes on a
 :class:`comotion.sim.robosuite.RobosuitePlant` and scores them (:func:`score_episode`: success,
 reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The shared
 parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
@@ -9,7 +10,10 @@ skills. Nothing here imports robosuite: the plant does, when it is made.
 """
 
 from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
+from ._contact import HeldObjectWrenches, contact_wrench
+from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
+from ._peg_in_hole import PegInHoleParameters, PegInHoleSkill, peg_in_hole_skill
 from ._scoring import (
     EpisodeScore,
     EpisodeTrace,
@@ -36,18 +40,26 @@ __all__ = [
     "EpisodeScore",
     "EpisodeSkill",
     "EpisodeTrace",
+    "HandoverParameters",
+    "HandoverSkill",
+    "HeldObjectWrenches",
     "LearningCurve",
     "LiftParameters",
     "LiftSkill",
     "ObjectFrame",
+    "PegInHoleParameters",
+    "PegInHoleSkill",
     "Phase",
     "PhaseSequencer",
     "SkillConfig",
+    "contact_wrench",
+    "handover_skill",
     "internal_force",
     "learning_curve",
     "lift_skill",
     "make_skill",
     "minimum_jerk",
+    "peg_in_hole_skill",
     "pose_measurement",
     "relative_pose_error",
     "score_episode",

@@ -8,7 +8,9 @@ from typing import Any, Protocol
 
 from ..._errors import UnknownNameError
 from ...plant import Measurement
+from ._handover import handover_skill
 from ._lift import lift_skill
+from ._peg_in_hole import peg_in_hole_skill
 from ._scoring import EpisodeTrace
 
 __all__ = ["LEARNERS", "SKILLS", "EpisodeSkill", "SkillConfig", "make_skill"]
@@ -43,6 +45,8 @@ class EpisodeSkill(Protocol):
 #: Skill factories by robosuite task name (each takes a :class:`SkillConfig`).
 SKILLS: dict[str, Callable[[SkillConfig], EpisodeSkill]] = {
     "TwoArmLift": lift_skill,
+    "TwoArmPegInHole": peg_in_hole_skill,
+    "TwoArmHandover": handover_skill,
 }
 
 

@@ -1,0 +1,290 @@
+"""TwoArmHandover: arm 0 picks the hammer up, both arms meet, arm 1 takes it, arm 0 lets go.
+
+A phase sequence (:class:`PhaseSequencer`): reach (arm 0 above the handle by the head, then
+down), grasp (arm 0 closes), lift (the hammer raised to the meeting height and turned about the
+vertical so that its free handle end points at arm 1), meet (arm 1 comes in along the handle,
+end on, pitched down), grasp (arm 1 closes: both hold the hammer), hold (the double hold),
+release (arm 0 opens and backs off upwards). Every move is a demonstrated minimum-jerk line
+(:class:`DemonstratedMove`) generalised to the phase's start and goal. During the double hold
+the arms are a :class:`comotion.coupling.CooperativePoseDMP` coupled through the horizontal
+wrist forces, the squeeze or pull through the hammer (its weight, shared unequally because the
+head is heavy, loads the vertical); with ``learner="ilc"`` G's ILC learns F_c from episode to
+episode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
+from ...plant import Measurement
+from ...validation import check_number
+from ._frames import frame, frame_to_pose, pose_to_frame
+from ._peg_in_hole import DIVERGENCE_FACTOR, _demo_line, _follow, _hold, _steps
+from ._scoring import EpisodeTrace
+from ._skills import DemonstratedMove, Phase, PhaseSequencer, pose_measurement
+
+__all__ = ["HandoverParameters", "HandoverSkill", "handover_skill"]
+
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class HandoverParameters:
+    """The handover skill's geometry, timing and coupling.
+
+    Attributes
+    ----------
+    move_s : float
+        Duration of each move, s.
+    settle_s : float
+        Holding still after each move and at the start, s.
+    grasp_s : float
+        Time a gripper is given to close or open, s.
+    hold_s : float
+        Duration of the double hold (both arms holding, the coupling acting), s.
+    above_m : float
+        Height of arm 0's pre-grasp pose above its grasp, m.
+    lift_m : float
+        Height of the meeting point above the table, m.
+    head_gap_m : float
+        Distance of arm 0's grasp from the handle's end at the head, m.
+    end_depth_m : float
+        How far arm 1's grip site reaches in from the handle's free end, m.
+    before_m : float
+        Distance along the handle of arm 1's pose before its grasp, m.
+    pitch_rad : float
+        Angle below the horizontal at which arm 1's tool points along the handle, rad.
+    back_off_m : float
+        How far arm 0 backs off upwards after letting go, m.
+    c : float
+        Force-coupling gain, m/N (0 with ``learner="none"``).
+    ilc_q, ilc_l : float
+        The ILC's filter Q and learning gain L.
+    """
+
+    move_s: float = 2.0
+    settle_s: float = 0.15
+    grasp_s: float = 0.6
+    hold_s: float = 2.0
+    above_m: float = 0.10
+    lift_m: float = 0.25
+    head_gap_m: float = 0.03
+    end_depth_m: float = 0.025
+    before_m: float = 0.12
+    pitch_rad: float = float(np.radians(45.0))
+    back_off_m: float = 0.12
+    c: float = 0.002
+    ilc_q: float = 0.99
+    ilc_l: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("move_s", "settle_s", "grasp_s", "hold_s", "above_m", "lift_m",
+                     "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
+            check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
+        check_number("pitch_rad", self.pitch_rad, minimum=0.0, maximum=np.pi / 2)
+        for name in ("c", "ilc_l"):
+            check_number(name, getattr(self, name), minimum=0.0)
+        check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
+
+
+class HandoverSkill:
+    """The TwoArmHandover skill (see the module); ``learner`` is ``none``, ``coupled`` or
+    ``ilc``.
+
+    Attributes
+    ----------
+    phases_ : list of str
+        Per episode, the last phase begun (``"release"`` when the sequence ran through; the
+        meet ends an episode whose arm 1 did not get hold of the handle).
+    """
+
+    def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
+                 ) -> None:
+        self.learner = learner
+        self.parameters = p = parameters or HandoverParameters()
+        self.dt = dt
+        self._move = DemonstratedMove(_demo_line(0.3, _steps(p.move_s, dt) + 1), p.move_s, dt)
+        hold = [DemonstratedMove(_demo_line(0.3, _steps(p.hold_s, dt) + 1), p.hold_s,
+                                 dt).dmp for _ in range(2)]
+        c = 0.0 if learner == "none" else p.c
+        self.coupled = CooperativePoseDMP(hold, MeasuredForce(2, 6), c=c, c_rotation=0.0)
+        self.ilc = (CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l,
+                                divergence_factor=DIVERGENCE_FACTOR)
+                    if learner == "ilc" else None)
+        self.phases_: list[str] = []
+
+    def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
+                    ) -> EpisodeTrace:
+        """One episode from ``plant.new_episode()`` (see the module for the phases)."""
+        p, dt = self.parameters, self.dt
+        self._plant = plant
+        self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
+        sequencer = PhaseSequencer(plant, on_step)
+        m = sequencer.start(plant.new_episode())
+        m = self._moves(sequencer, m, "settle", {})
+        grasp0 = self._arm0_grasp(m)
+        above = grasp0.copy()
+        above[2] += p.above_m
+        m = self._moves(sequencer, m, "reach", {0: above})
+        m = self._moves(sequencer, m, "descend", {0: grasp0})
+        m = sequencer.run(Phase("grasp", _steps(p.grasp_s, dt), _hold(self._poses(m)),
+                                grip=(True, False)), m)
+        m = self._moves(sequencer, m, "lift", {0: self._lifted(m)})
+        before, grasp1 = self._arm1_grasp(m)
+        m = self._moves(sequencer, m, "meet", {1: before})
+        m = self._moves(sequencer, m, "approach", {1: grasp1})
+        m = sequencer.run(Phase("handover grasp", _steps(p.grasp_s, dt),
+                                _hold(self._poses(m)), grip=(True, True)), m)
+        if not plant.env._check_grasp(gripper=plant.env.robots[1].gripper["right"],
+                                      object_geoms=plant.env.hammer.handle_geoms):
+            self.phases_.append("meet")
+            return sequencer.trace(plant.success())
+        m = self._double_hold(sequencer, m)
+        m = sequencer.run(Phase("release", _steps(p.grasp_s, dt), _hold(self._poses(m)),
+                                grip=(False, True)), m)
+        away = self._poses(m)[0].copy()
+        away[2] += p.back_off_m
+        m = self._moves(sequencer, m, "back off", {0: away})
+        self.phases_.append("release")
+        return sequencer.trace(plant.success())
+
+    # -- where the tools go --------------------------------------------------------------
+    @staticmethod
+    def _poses(m: Measurement) -> NDArray[np.float64]:
+        return pose_measurement(m).position
+
+    def _hammer(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """The handle's centre (3,), its axis pointing at the head (3,) and half length, m."""
+        model, data, env = self._plant.model, self._plant.data, self._plant.env
+        centre = data.geom_xpos[env.hammer_handle_geom_id].copy()
+        axis = data.geom_xmat[env.hammer_handle_geom_id].reshape(3, 3)[:, 2].copy()
+        head = data.geom_xpos[model.geom(env.hammer.head_geoms[0]).id]
+        if (head - centre) @ axis < 0.0:
+            axis = -axis
+        return centre, axis, env.hammer.handle_length / 2.0
+
+    def _arm0_grasp(self, m: Measurement) -> NDArray[np.float64]:
+        """Arm 0's tool pose on the handle by the head, top down, closing across the handle."""
+        centre, axis, half = self._hammer()
+        across = np.cross(axis, DOWN)
+        return _tool_pose(centre + axis * (half - self.parameters.head_gap_m), DOWN,
+                          across / np.linalg.norm(across), self._poses(m)[0], self._fingers[0])
+
+    def _lifted(self, m: Measurement) -> NDArray[np.float64]:
+        """Arm 0's tool pose with the hammer's handle centre midway between the tools at the
+        meeting height, its free end turned (about the vertical) towards arm 1."""
+        centre, axis, _ = self._hammer()
+        poses = self._poses(m)
+        tool = pose_to_frame(poses[0])
+        towards, free = poses[1, :2] - poses[0, :2], -axis[:2]
+        angle = np.arctan2(towards[1], towards[0]) - np.arctan2(free[1], free[0])
+        c, s = np.cos(angle), np.sin(angle)
+        yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        goal = frame(tool[:3, 3], yaw @ tool[:3, :3])
+        offset = yaw @ (centre - tool[:3, 3])
+        goal[:2, 3] = 0.5 * (poses[0, :2] + poses[1, :2]) - offset[:2]
+        table = self._plant.data.site_xpos[self._plant.env.table_top_id][2]
+        goal[2, 3] = table + self.parameters.lift_m - offset[2]
+        return frame_to_pose(goal)
+
+    def _arm1_grasp(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Arm 1's tool poses before and on the handle's free end, coming in along it."""
+        p = self.parameters
+        centre, axis, half = self._hammer()
+        along = axis - axis[2] * np.array([0.0, 0.0, 1.0])  # horizontal, towards the head
+        along /= np.linalg.norm(along)
+        approach = np.cos(p.pitch_rad) * along + np.sin(p.pitch_rad) * DOWN
+        across = np.cross(along, DOWN)
+        grasp = _tool_pose(centre - axis * (half - p.end_depth_m), approach, across,
+                           self._poses(m)[1], self._fingers[1])
+        before = grasp.copy()
+        before[:3] -= along * p.before_m
+        return before, grasp
+
+    # -- motions -------------------------------------------------------------------------
+    def _moves(self, sequencer: PhaseSequencer, m: Measurement, name: str,
+               goals: dict[int, NDArray[np.float64]]) -> Measurement:
+        """The arms in ``goals`` move by their demonstrated moves, the others hold; then all
+        hold their goals for ``settle_s``."""
+        start = self._poses(m)
+        targets = start.copy()
+        for arm, goal in goals.items():
+            targets[arm] = goal
+        if goals:
+            n = _steps(self.parameters.move_s, self.dt) + 1
+            path = np.repeat(start[np.newaxis], n, axis=0)
+            for arm, goal in goals.items():
+                path[:, arm] = self._move.generalise(start[arm], goal)
+            m = sequencer.run(Phase(name, n - 1, _follow(path)), m)
+        return sequencer.run(Phase(f"{name} hold", _steps(self.parameters.settle_s, self.dt),
+                                   _hold(targets)), m)
+
+    def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
+        """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""
+        poses = self._poses(m)
+        for dmp, pose in zip(self.coupled.dmps, poses, strict=True):
+            dmp.start_y, dmp.start_yd, dmp.goal_y = pose, np.zeros(6), pose
+        stepper: Any = self.ilc if self.ilc is not None else self.coupled
+        if self.ilc is not None:
+            self.ilc.begin_epoch()
+        else:
+            self.coupled.reset()
+
+        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
+            return stepper.step(_horizontal(measurement))
+
+        m = sequencer.run(Phase("double hold", self.coupled.n_steps, command, held=True), m)
+        if self.ilc is not None:
+            self.ilc.finish_epoch(_horizontal(m))
+        else:
+            self.coupled.finish(_horizontal(m))
+        return m
+
+
+def handover_skill(config: Any) -> HandoverSkill:
+    """The TwoArmHandover skill of a :class:`SkillConfig` (control period 0.05 s, robosuite's
+    20 Hz)."""
+    return HandoverSkill(config.learner, 0.05)
+
+
+def _horizontal(m: Measurement) -> Measurement:
+    """The pose measurement with only the horizontal wrist forces (the coupling's signal)."""
+    pose = pose_measurement(m)
+    wrench = np.zeros((2, 6))
+    wrench[:, :2] = pose.force[:, :2]
+    return Measurement(pose.t, pose.position, wrench, MappingProxyType(dict(pose.extra)))
+
+
+def _finger_axis(plant: Any, arm: int) -> NDArray[np.float64]:
+    """The direction (3,) in arm ``arm``'s tool frame from one finger pad to the other."""
+    model, data = plant.model, plant.data
+    robot = plant.env.robots[arm]
+    geoms = robot.gripper["right"].important_geoms
+    pads = [data.geom_xpos[model.geom(geoms[side][0]).id]
+            for side in ("left_fingerpad", "right_fingerpad")]
+    site = robot.eef_site_id["right"]
+    axis = data.site_xmat[site].reshape(3, 3).T @ (pads[1] - pads[0])
+    return axis / np.linalg.norm(axis)
+
+
+def _tool_pose(point: NDArray[np.float64], approach: NDArray[np.float64],
+               closing: NDArray[np.float64], current: NDArray[np.float64],
+               fingers: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A tool pose at ``point`` whose z axis is ``approach`` and whose fingers (``fingers``,
+    their closing direction in the tool frame) close along +-``closing``, the sign nearer the
+    ``current`` pose's."""
+    z = approach / np.linalg.norm(approach)
+    now = pose_to_frame(current)[:3, :3] @ fingers
+    x = closing if now @ closing >= 0.0 else -closing
+    world = np.column_stack([x, np.cross(z, x), z])  # the tool frame were the fingers its x
+    f = fingers - fingers[2] * np.array([0.0, 0.0, 1.0])
+    f /= np.linalg.norm(f)
+    in_tool = np.column_stack([f, np.cross([0.0, 0.0, 1.0], f), [0.0, 0.0, 1.0]])
+    return frame_to_pose(frame(point, world @ in_tool.T))

@@ -1,0 +1,263 @@
+"""TwoArmPegInHole: both arms bring peg and hole together by cooperative Cartesian DMPs.
+
+Arm 0 holds the peg, arm 1 the plate with the square hole, both fixed in the hands from the
+start. Each episode the skill reads the peg's and the hole's poses (the hole's with a drawn
+perception error, :class:`PegInHoleParameters`), splits the motion that puts the peg's axis
+through the hole's centre evenly between the arms (half the screw each, :func:`half_screw`) and
+runs it in two parts: an approach to a stand-off before the hole (each arm a demonstrated move,
+:class:`DemonstratedMove`), then the insertion along the hole's normal by a
+:class:`comotion.coupling.CooperativePoseDMP` coupled through the wrenches measured on peg and
+plate (:class:`HeldObjectWrenches`), ``C = c (W_peg - W_plate) + F_c``: a contact moves both
+tools apart along it and turns them against its torque, and with ``learner="ilc"``
+:class:`comotion.coupling.CouplingILC` learns F_c from episode to episode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
+from ...plant import Measurement
+from ...validation import check_number
+from ._contact import HeldObjectWrenches
+from ._frames import frame_to_pose, half_screw, inverse, pose_to_frame
+from ._scoring import EpisodeTrace
+from ._skills import (
+    DemonstratedMove,
+    ObjectFrame,
+    Phase,
+    PhaseSequencer,
+    minimum_jerk,
+    pose_measurement,
+)
+
+__all__ = ["PegInHoleParameters", "PegInHoleSkill", "peg_in_hole_skill"]
+
+# The centre of the plate's square hole (0.1 m wide) in the plate body's frame, m (robosuite's
+# plate-with-hole.xml; its success check measures from (0.1, 0, 0)).
+HOLE_CENTRE = np.array([0.11, 0.0, 0.0])
+_HELD = ("peg_main", "hole_main")
+# An insertion without contact has a nearly zero wrench error; the ILC's divergence stop
+# compares later epochs with the first, so it allows more than its default factor.
+DIVERGENCE_FACTOR = 1e4  # the bodies robosuite fixes to arm 0's and arm 1's hands
+
+
+@dataclass(frozen=True)
+class PegInHoleParameters:
+    """The peg-in-hole skill's demonstration, coupling and perception error.
+
+    Attributes
+    ----------
+    settle_s, approach_s, insert_s, hold_s : float
+        Durations, s: holding still at the start, the approach, the insertion (the DMP's
+        execution time) and the time after it within the same coupled epoch (the DMP
+        converging).
+    standoff_m : float
+        Distance of the peg's centre before the plate along the hole's normal after the
+        approach, m (robosuite's peg is 0.26 m long, so its tip stops 0.07 m short).
+    c : float
+        Translational coupling gain, m/N (0 with ``learner="none"``).
+    c_rotation : float
+        Rotational coupling gain, rad/(N m).
+    ilc_q, ilc_l : float
+        The ILC's filter Q and learning gain L.
+    hole_noise_m : float
+        Standard deviation of the error of the observed hole position, per axis, m.
+    hole_tilt_rad : float
+        Standard deviation of the observed hole orientation's error, per axis, rad.
+    """
+
+    settle_s: float = 0.25
+    approach_s: float = 3.0
+    insert_s: float = 2.5
+    hold_s: float = 1.25
+    standoff_m: float = 0.20
+    c: float = 0.004
+    c_rotation: float = 0.02
+    ilc_q: float = 0.99
+    ilc_l: float = 0.5
+    hole_noise_m: float = 0.015
+    hole_tilt_rad: float = 0.03
+
+    def __post_init__(self) -> None:
+        for name in ("settle_s", "approach_s", "insert_s", "hold_s", "standoff_m"):
+            check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
+        for name in ("c", "c_rotation", "ilc_l", "hole_noise_m", "hole_tilt_rad"):
+            check_number(name, getattr(self, name), minimum=0.0)
+        check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
+
+
+class PegInHoleSkill:
+    """The TwoArmPegInHole skill (see the module); ``learner`` is ``none``, ``coupled`` or
+    ``ilc``; ``seed`` seeds the perception error.
+
+    Attributes
+    ----------
+    geometry_ : list of dict
+        Per episode, robosuite's measure of the insertion at its end: ``t`` (m, the hole's
+        centre along the peg's axis from the peg's centre), ``d`` (m, the hole's centre from
+        the axis), ``cos`` (of the angle between the axis and the hole's normal); success
+        needs ``d < 0.06``, ``-0.12 <= t <= 0.14`` and ``cos > 0.95``.
+    """
+
+    def __init__(self, learner: str, dt: float, seed: int = 0,
+                 parameters: PegInHoleParameters | None = None) -> None:
+        self.learner = learner
+        self.parameters = p = parameters or PegInHoleParameters()
+        self.dt = dt
+        self.rng = np.random.default_rng(seed)
+        self._approach = DemonstratedMove(_demo_line(0.3, _steps(p.approach_s, dt) + 1),
+                                          p.approach_s, dt)
+        # in the insertion frame (x along the insertion) the peg moves +x, the plate -x
+        insert = [DemonstratedMove(_demo_line(sign * p.standoff_m / 2.0,
+                                              _steps(p.insert_s, dt) + 1), p.insert_s, dt).dmp
+                  for sign in (1.0, -1.0)]
+        coupled = learner != "none"
+        self.coupled = CooperativePoseDMP(
+            insert, MeasuredForce(2, 6), c=p.c if coupled else 0.0,
+            c_rotation=p.c_rotation if coupled else 0.0, epoch_time=p.insert_s + p.hold_s)
+        self.ilc = (CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l,
+                                divergence_factor=DIVERGENCE_FACTOR)
+                    if learner == "ilc" else None)
+        self.geometry_: list[dict[str, float]] = []
+
+    def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
+                    ) -> EpisodeTrace:
+        """One episode from ``plant.new_episode()``: settle, approach, insert (coupled)."""
+        plant = HeldObjectWrenches(plant, _HELD)
+        p = self.parameters
+        sequencer = PhaseSequencer(plant, on_step)
+        m = sequencer.start(plant.new_episode())
+        start = pose_measurement(m).position
+        m = sequencer.run(Phase("settle", _steps(p.settle_s, self.dt), _hold(start)), m)
+        clear, standoff, inserted, frame = self._goals(pose_measurement(m))
+        for name, goal in (("clear", clear), ("approach", standoff)):
+            start = pose_measurement(m).position
+            path = np.stack([self._approach.generalise(start[i], goal[i]) for i in range(2)],
+                            axis=1)
+            m = sequencer.run(Phase(name, len(path) - 1, _follow(path)), m)
+            m = sequencer.run(Phase(f"{name} hold", _steps(p.settle_s, self.dt), _hold(goal)),
+                              m)
+        m = self._insert(sequencer, m, frame, frame.poses_in(standoff),
+                         frame.poses_in(inserted))
+        t, d, cos = plant.env._compute_orientation()
+        self.geometry_.append({"t": float(t), "d": float(d), "cos": float(cos)})
+        return sequencer.trace(plant.success())
+
+    def _goals(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                              NDArray[np.float64], ObjectFrame]:
+        """Tool poses (2, 7) clear of the plate (the peg turned, out of the plate's plane
+        beside it), at the stand-off (before the hole) and inserted, from the observed poses;
+        and the insertion frame (at the peg's inserted position, x along the insertion)."""
+        p = self.parameters
+        tools = [pose_to_frame(pose) for pose in m.position]
+        peg = pose_to_frame(m.extra["objects"]["peg"])
+        plate = _perceived(pose_to_frame(m.extra["objects"]["hole"]), p, self.rng)
+        centre = plate.copy()
+        centre[:3, 3] = plate[:3, 3] + plate[:3, :3] @ HOLE_CENTRE
+        peg_in_tool, centre_in_tool = inverse(tools[0]) @ peg, inverse(tools[1]) @ centre
+        beside = inverse(centre)[:3, :3] @ (peg[:3, 3] - centre[:3, 3])
+        beside[2] = 0.0  # where the peg is in the plate's plane, in the plate's frame
+        goals, along = [], np.zeros(3)
+        for lateral in (beside, None):
+            half = half_screw(_peg_target(peg, centre, p.standoff_m, lateral) @ inverse(peg))
+            goals.append(np.array([
+                frame_to_pose(half @ peg @ inverse(peg_in_tool)),
+                frame_to_pose(inverse(half) @ centre @ inverse(centre_in_tool))]))
+            along = (inverse(half) @ centre)[:3, 3] - (half @ peg)[:3, 3]
+        # inserted: each tool the stand-off's half of the remaining way along the hole's normal
+        along /= np.linalg.norm(along)
+        inserted = goals[1].copy()
+        inserted[0, :3] += along * p.standoff_m / 2.0
+        inserted[1, :3] -= along * p.standoff_m / 2.0
+        return goals[0], goals[1], inserted, ObjectFrame(inserted[0, :3].copy(),
+                                                         _frame_along(along))
+
+    def _insert(self, sequencer: PhaseSequencer, m: Measurement, frame: ObjectFrame,
+                standoff: NDArray[np.float64], inserted: NDArray[np.float64]) -> Measurement:
+        """The coupled insertion in the insertion frame (tool poses given in it)."""
+        for dmp, start, goal in zip(self.coupled.dmps, standoff, inserted, strict=True):
+            dmp.start_y, dmp.start_yd, dmp.goal_y = start, np.zeros(6), goal
+        stepper: Any = self.ilc if self.ilc is not None else self.coupled
+        if self.ilc is not None:
+            self.ilc.begin_epoch()
+        else:
+            self.coupled.reset()
+
+        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
+            return frame.poses_out(stepper.step(frame.measurement_in(
+                pose_measurement(measurement))))
+
+        m = sequencer.run(Phase("insert", self.coupled.n_steps, command, held=True), m)
+        last = frame.measurement_in(pose_measurement(m))
+        if self.ilc is not None:
+            self.ilc.finish_epoch(last)
+        else:
+            self.coupled.finish(last)
+        return m
+
+
+def peg_in_hole_skill(config: Any) -> PegInHoleSkill:
+    """The TwoArmPegInHole skill of a :class:`SkillConfig` (control period 0.05 s, robosuite's
+    20 Hz; the perception error seeded by ``config.seed``)."""
+    return PegInHoleSkill(config.learner, 0.05, seed=config.seed)
+
+
+def _perceived(plate: NDArray[np.float64], p: PegInHoleParameters,
+               rng: np.random.Generator) -> NDArray[np.float64]:
+    """The plate's pose as perceived: robosuite's exact pose with a drawn error."""
+    seen = plate.copy()
+    seen[:3, 3] += rng.normal(0.0, p.hole_noise_m, 3)
+    tilt = Rotation.from_rotvec(rng.normal(0.0, p.hole_tilt_rad, 3)).as_matrix()
+    seen[:3, :3] = tilt @ plate[:3, :3]
+    return seen
+
+
+def _peg_target(peg: NDArray[np.float64], centre: NDArray[np.float64], offset: float,
+                lateral: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """Where the peg frame must be for its axis to run through the hole's centre along the
+    hole's normal, its centre ``offset`` m before the plate (on the side it comes from), or
+    parallel to that axis through ``lateral`` (3,), m in the hole's frame, beside the hole."""
+    axis, normal = peg[:3, 2], centre[:3, 2]
+    direction = normal if axis @ normal >= 0.0 else -normal
+    align = Rotation.align_vectors([direction], [axis])[0].as_matrix()
+    target = np.eye(4)
+    target[:3, :3] = align @ peg[:3, :3]
+    target[:3, 3] = centre[:3, 3] - direction * offset
+    if lateral is not None:
+        target[:3, 3] += centre[:3, :3] @ lateral
+    return target
+
+
+def _frame_along(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A rotation matrix whose x axis is along ``x``."""
+    x = x / np.linalg.norm(x)
+    helper = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    y = np.cross(helper, x)
+    y /= np.linalg.norm(y)
+    return np.column_stack([x, y, np.cross(x, y)])
+
+
+def _steps(duration: float, dt: float) -> int:
+    return max(1, int(round(duration / dt)))
+
+
+def _follow(path: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    return lambda k, _: path[k + 1]
+
+
+def _hold(poses: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    return lambda k, _: poses
+
+
+def _demo_line(length: float, n: int) -> NDArray[np.float64]:
+    """The demonstration of a move: a minimum-jerk straight line of ``length`` m."""
+    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
+    poses[:, 0] = length * minimum_jerk(n)
+    return poses
