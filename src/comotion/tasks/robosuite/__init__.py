@@ -13,7 +13,9 @@ from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._contact import HeldObjectWrenches, contact_wrench
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
+from ._media import EpisodeFilm, write_run
 from ._peg_in_hole import PegInHoleParameters, PegInHoleSkill, peg_in_hole_skill
+from ._run import RunResult, run_episodes
 from ._scoring import (
     EpisodeScore,
     EpisodeTrace,
@@ -37,6 +39,7 @@ __all__ = [
     "LEARNERS",
     "SKILLS",
     "DemonstratedMove",
+    "EpisodeFilm",
     "EpisodeScore",
     "EpisodeSkill",
     "EpisodeTrace",
@@ -51,6 +54,7 @@ __all__ = [
     "PegInHoleSkill",
     "Phase",
     "PhaseSequencer",
+    "RunResult",
     "SkillConfig",
     "contact_wrench",
     "handover_skill",
@@ -62,6 +66,8 @@ __all__ = [
     "peg_in_hole_skill",
     "pose_measurement",
     "relative_pose_error",
+    "run_episodes",
     "score_episode",
     "tilt_deg",
+    "write_run",
 ]
