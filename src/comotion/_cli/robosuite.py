@@ -15,7 +15,8 @@ app = new_group("Cooperative skills on robosuite's two-arm tasks (in .venv-robos
 
 @app.command("run")
 def run(
-    task: Annotated[str, typer.Argument(help="TwoArmLift (the tasks with a skill).")],
+    task: Annotated[str, typer.Argument(
+        help="TwoArmLift, TwoArmPegInHole or TwoArmHandover (the tasks with a skill).")],
     robots: Annotated[tuple[str, str], typer.Option(
         "--robots", help="The two arms: Panda, Sawyer, IIWA, UR5e, Kinova3 or Jaco.")
     ] = ("Panda", "Panda"),

@@ -222,10 +222,11 @@ def _perceived(plate: NDArray[np.float64], p: PegInHoleParameters,
 def _peg_target(peg: NDArray[np.float64], centre: NDArray[np.float64], offset: float,
                 lateral: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """Where the peg frame must be for its axis to run through the hole's centre along the
-    hole's normal, its centre ``offset`` m before the plate (on the side it comes from), or
+    hole's normal, its centre ``offset`` m before the plate (on the side it is on), or
     parallel to that axis through ``lateral`` (3,), m in the hole's frame, beside the hole."""
     axis, normal = peg[:3, 2], centre[:3, 2]
-    direction = normal if axis @ normal >= 0.0 else -normal
+    # the peg comes in from the side of the plate it is on
+    direction = -normal if (peg[:3, 3] - centre[:3, 3]) @ normal > 0.0 else normal
     align = Rotation.align_vectors([direction], [axis])[0].as_matrix()
     target = np.eye(4)
     target[:3, :3] = align @ peg[:3, :3]
