@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
-from ...validation import check_number
+from ...validation import check_array, check_number
 from ._contact import HeldObjectWrenches
 from ._frames import frame_to_pose, half_screw, inverse, pose_to_frame
 from ._scoring import EpisodeTrace
@@ -71,6 +71,9 @@ class PegInHoleParameters:
         Standard deviation of the error of the observed hole position, per axis, m.
     hole_tilt_rad : float
         Standard deviation of the observed hole orientation's error, per axis, rad.
+    hole_bias_m : tuple of 3 float
+        A fixed error of the observed hole position in the plate's frame, m (a calibration
+        error; added to the drawn one).
     """
 
     settle_s: float = 0.25
@@ -84,8 +87,10 @@ class PegInHoleParameters:
     ilc_l: float = 0.5
     hole_noise_m: float = 0.015
     hole_tilt_rad: float = 0.03
+    hole_bias_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
+        check_array("hole_bias_m", self.hole_bias_m, shape=(3,))
         for name in ("settle_s", "approach_s", "insert_s", "hold_s", "standoff_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
         for name in ("c", "c_rotation", "ilc_l", "hole_noise_m", "hole_tilt_rad"):
@@ -213,7 +218,8 @@ def _perceived(plate: NDArray[np.float64], p: PegInHoleParameters,
                rng: np.random.Generator) -> NDArray[np.float64]:
     """The plate's pose as perceived: robosuite's exact pose with a drawn error."""
     seen = plate.copy()
-    seen[:3, 3] += rng.normal(0.0, p.hole_noise_m, 3)
+    seen[:3, 3] += rng.normal(0.0, p.hole_noise_m, 3) + plate[:3, :3] @ np.asarray(
+        p.hole_bias_m)
     tilt = Rotation.from_rotvec(rng.normal(0.0, p.hole_tilt_rad, 3)).as_matrix()
     seen[:3, :3] = tilt @ plate[:3, :3]
     return seen
