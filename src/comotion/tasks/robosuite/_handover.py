@@ -26,7 +26,15 @@ from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
 from ...validation import check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
-from ._peg_in_hole import DIVERGENCE_FACTOR, _demo_line, _follow, _hold, _steps
+from ._peg_in_hole import (
+    DIVERGENCE_FACTOR,
+    Unreachable,
+    _demo_line,
+    _follow,
+    _hold,
+    _steps,
+    check_reachable,
+)
 from ._scoring import EpisodeTrace
 from ._skills import DemonstratedMove, Phase, PhaseSequencer, pose_measurement
 
@@ -122,12 +130,22 @@ class HandoverSkill:
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
-        """One episode from ``plant.new_episode()`` (see the module for the phases)."""
-        p, dt = self.parameters, self.dt
+        """One episode from ``plant.new_episode()`` (see the module for the phases); an
+        episode whose next goal lies outside the plant's workspace, or whose hammer is not
+        held after the lift, ends there (a failure, its phase in :attr:`phases_`)."""
         self._plant = plant
         self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
+        try:
+            self.phases_.append(self._sequence(sequencer, m))
+        except Unreachable as stop:
+            self.phases_.append(str(stop))
+        return sequencer.trace(plant.success())
+
+    def _sequence(self, sequencer: PhaseSequencer, m: Measurement) -> str:
+        """The phases; returns the last one begun."""
+        p, dt, plant = self.parameters, self.dt, self._plant
         m = self._moves(sequencer, m, "settle", {})
         grasp0 = self._arm0_grasp(m)
         above = grasp0.copy()
@@ -137,23 +155,22 @@ class HandoverSkill:
         m = sequencer.run(Phase("grasp", _steps(p.grasp_s, dt), _hold(self._poses(m)),
                                 grip=(True, False)), m)
         m = self._moves(sequencer, m, "lift", {0: self._lifted(m)})
+        if not _holds(plant, 0, plant.env.hammer.contact_geoms):
+            return "lift"
         before, grasp1 = self._arm1_grasp(m)
         m = self._moves(sequencer, m, "meet", {1: before})
         m = self._moves(sequencer, m, "approach", {1: grasp1})
         m = sequencer.run(Phase("handover grasp", _steps(p.grasp_s, dt),
                                 _hold(self._poses(m)), grip=(True, True)), m)
-        if not plant.env._check_grasp(gripper=plant.env.robots[1].gripper["right"],
-                                      object_geoms=plant.env.hammer.handle_geoms):
-            self.phases_.append("meet")
-            return sequencer.trace(plant.success())
+        if not _holds(plant, 1, plant.env.hammer.handle_geoms):
+            return "meet"
         m = self._double_hold(sequencer, m)
         m = sequencer.run(Phase("release", _steps(p.grasp_s, dt), _hold(self._poses(m)),
                                 grip=(False, True)), m)
         away = self._poses(m)[0].copy()
         away[2] += p.back_off_m
-        m = self._moves(sequencer, m, "back off", {0: away})
-        self.phases_.append("release")
-        return sequencer.trace(plant.success())
+        self._moves(sequencer, m, "back off", {0: away})
+        return "release"
 
     # -- where the tools go --------------------------------------------------------------
     @staticmethod
@@ -217,6 +234,7 @@ class HandoverSkill:
         targets = start.copy()
         for arm, goal in goals.items():
             targets[arm] = goal
+        check_reachable(self._plant, targets, name)
         if goals:
             n = _steps(self.parameters.move_s, self.dt) + 1
             path = np.repeat(start[np.newaxis], n, axis=0)
@@ -246,6 +264,12 @@ class HandoverSkill:
         else:
             self.coupled.finish(_horizontal(m))
         return m
+
+
+def _holds(plant: Any, arm: int, geoms: Any) -> bool:
+    """Whether arm ``arm``'s fingers hold ``geoms`` (robosuite's grasp check)."""
+    return bool(plant.env._check_grasp(gripper=plant.env.robots[arm].gripper["right"],
+                                       object_geoms=geoms))
 
 
 def handover_skill(config: Any) -> HandoverSkill:

@@ -37,7 +37,8 @@ from ._skills import (
     pose_measurement,
 )
 
-__all__ = ["PegInHoleParameters", "PegInHoleSkill", "peg_in_hole_skill"]
+__all__ = ["PegInHoleParameters", "PegInHoleSkill", "Unreachable", "check_reachable",
+           "peg_in_hole_skill"]
 
 # The centre of the plate's square hole (0.1 m wide) in the plate body's frame, m (robosuite's
 # plate-with-hole.xml; its success check measures from (0.1, 0, 0)).
@@ -46,6 +47,23 @@ _HELD = ("peg_main", "hole_main")
 # An insertion without contact has a nearly zero wrench error; the ILC's divergence stop
 # compares later epochs with the first, so it allows more than its default factor.
 DIVERGENCE_FACTOR = 1e4  # the bodies robosuite fixes to arm 0's and arm 1's hands
+
+
+class Unreachable(Exception):
+    """A skill's next goal lies outside the plant's workspace (the episode ends there)."""
+
+
+def check_reachable(plant: Any, poses: NDArray[np.float64], phase: str) -> None:
+    """Raise :class:`Unreachable` naming ``phase`` when a tool position of ``poses`` (2, 7)
+    lies outside ``plant.workspace`` (low, high), m."""
+    box = getattr(plant, "workspace", None)
+    if box is None:
+        return
+    low, high = (np.broadcast_to(np.asarray(b, dtype=float), (len(poses), 3)) for b in box)
+    outside = np.any((poses[:, :3] < low) | (poses[:, :3] > high), axis=1)
+    if np.any(outside):
+        raise Unreachable(f"{phase}: goal of arm {int(np.argmax(outside))} outside the "
+                          "workspace")
 
 
 @dataclass(frozen=True)
@@ -104,6 +122,9 @@ class PegInHoleSkill:
 
     Attributes
     ----------
+    phases_ : list of str
+        Per episode, the last phase begun (``"insert"`` when it ran through; an episode whose
+        next goal lies outside the plant's workspace ends before that phase).
     geometry_ : list of dict
         Per episode, robosuite's measure of the insertion at its end: ``t`` (m, the hole's
         centre along the peg's axis from the peg's centre), ``d`` (m, the hole's centre from
@@ -131,17 +152,30 @@ class PegInHoleSkill:
                                 divergence_factor=DIVERGENCE_FACTOR)
                     if learner == "ilc" else None)
         self.geometry_: list[dict[str, float]] = []
+        self.phases_: list[str] = []
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
         """One episode from ``plant.new_episode()``: settle, approach, insert (coupled)."""
         plant = HeldObjectWrenches(plant, _HELD)
-        p = self.parameters
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
+        try:
+            self._sequence(plant, sequencer, m)
+            self.phases_.append("insert")
+        except Unreachable as stop:
+            self.phases_.append(str(stop))
+        t, d, cos = plant.env._compute_orientation()
+        self.geometry_.append({"t": float(t), "d": float(d), "cos": float(cos)})
+        return sequencer.trace(plant.success())
+
+    def _sequence(self, plant: Any, sequencer: PhaseSequencer, m: Measurement) -> None:
+        p = self.parameters
         start = pose_measurement(m).position
         m = sequencer.run(Phase("settle", _steps(p.settle_s, self.dt), _hold(start)), m)
         clear, standoff, inserted, frame = self._goals(pose_measurement(m))
+        for name, goal in (("clear", clear), ("approach", standoff), ("insert", inserted)):
+            check_reachable(plant, goal, name)
         for name, goal in (("clear", clear), ("approach", standoff)):
             start = pose_measurement(m).position
             path = np.stack([self._approach.generalise(start[i], goal[i]) for i in range(2)],
@@ -149,11 +183,7 @@ class PegInHoleSkill:
             m = sequencer.run(Phase(name, len(path) - 1, _follow(path)), m)
             m = sequencer.run(Phase(f"{name} hold", _steps(p.settle_s, self.dt), _hold(goal)),
                               m)
-        m = self._insert(sequencer, m, frame, frame.poses_in(standoff),
-                         frame.poses_in(inserted))
-        t, d, cos = plant.env._compute_orientation()
-        self.geometry_.append({"t": float(t), "d": float(d), "cos": float(cos)})
-        return sequencer.trace(plant.success())
+        self._insert(sequencer, m, frame, frame.poses_in(standoff), frame.poses_in(inserted))
 
     def _goals(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64],
                                               NDArray[np.float64], ObjectFrame]:
