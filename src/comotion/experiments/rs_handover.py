@@ -39,7 +39,7 @@ class RSHandoverParams:
     other_arm_episodes: int = param(50, ge=1, le=10000, unit="episodes")
     robot: str = "Panda"
     other_robot: str = "IIWA"
-    configuration: str = "parallel"
+    configuration: str = "opposed"
     video: bool = True
 
 

@@ -84,7 +84,7 @@ class HandoverParameters:
     above_m: float = 0.10
     lift_m: float = 0.25
     head_gap_m: float = 0.03
-    end_depth_m: float = 0.025
+    end_depth_m: float = 0.035
     before_m: float = 0.12
     pitch_rad: float = float(np.radians(45.0))
     back_off_m: float = 0.12
@@ -188,11 +188,29 @@ class HandoverSkill:
         return centre, axis, env.hammer.handle_length / 2.0
 
     def _arm0_grasp(self, m: Measurement) -> NDArray[np.float64]:
-        """Arm 0's tool pose on the handle by the head, top down, closing across the handle."""
+        """Arm 0's tool pose on the handle by the head, top down, closing across the handle:
+        of the two (the fingers either way round), the one that keeps the tool nearer its
+        current orientation both at the grasp and after the lift's turn."""
         centre, axis, half = self._hammer()
         across = np.cross(axis, DOWN)
-        return _tool_pose(centre + axis * (half - self.parameters.head_gap_m), DOWN,
-                          across / np.linalg.norm(across), self._poses(m)[0], self._fingers[0])
+        across /= np.linalg.norm(across)
+        point = centre + axis * (half - self.parameters.head_gap_m)
+        now = self._poses(m)
+        turn = _yaw(self._turn(now[1, :2] - point[:2], axis))
+        home = pose_to_frame(now[0])[:3, :3]
+        options = [_tool_pose(point, DOWN, sign * across, now[0], self._fingers[0], keep=True)
+                   for sign in (1.0, -1.0)]
+        cost = [max(_angle(pose_to_frame(g)[:3, :3], home),
+                    _angle(turn @ pose_to_frame(g)[:3, :3], home)) for g in options]
+        return options[int(np.argmin(cost))]
+
+    @staticmethod
+    def _turn(towards: NDArray[np.float64], axis: NDArray[np.float64]) -> float:
+        """The turn about the vertical (rad) that points the handle's free end (against
+        ``axis``) along ``towards`` (2,)."""
+        free = -axis[:2]
+        angle = np.arctan2(towards[1], towards[0]) - np.arctan2(free[1], free[0])
+        return float(np.arctan2(np.sin(angle), np.cos(angle)))
 
     def _lifted(self, m: Measurement) -> NDArray[np.float64]:
         """Arm 0's tool pose with the hammer's handle centre midway between the tools at the
@@ -200,10 +218,7 @@ class HandoverSkill:
         centre, axis, _ = self._hammer()
         poses = self._poses(m)
         tool = pose_to_frame(poses[0])
-        towards, free = poses[1, :2] - poses[0, :2], -axis[:2]
-        angle = np.arctan2(towards[1], towards[0]) - np.arctan2(free[1], free[0])
-        c, s = np.cos(angle), np.sin(angle)
-        yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        yaw = _yaw(self._turn(poses[1, :2] - poses[0, :2], axis))
         goal = frame(tool[:3, 3], yaw @ tool[:3, :3])
         offset = yaw @ (centre - tool[:3, 3])
         goal[:2, 3] = 0.5 * (poses[0, :2] + poses[1, :2]) - offset[:2]
@@ -298,15 +313,26 @@ def _finger_axis(plant: Any, arm: int) -> NDArray[np.float64]:
     return axis / np.linalg.norm(axis)
 
 
+def _yaw(angle: float) -> NDArray[np.float64]:
+    """The rotation matrix of ``angle`` rad about the vertical."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """The angle between two rotation matrices, rad."""
+    return float(np.arccos(np.clip((np.trace(a.T @ b) - 1.0) / 2.0, -1.0, 1.0)))
+
+
 def _tool_pose(point: NDArray[np.float64], approach: NDArray[np.float64],
                closing: NDArray[np.float64], current: NDArray[np.float64],
-               fingers: NDArray[np.float64]) -> NDArray[np.float64]:
+               fingers: NDArray[np.float64], keep: bool = False) -> NDArray[np.float64]:
     """A tool pose at ``point`` whose z axis is ``approach`` and whose fingers (``fingers``,
-    their closing direction in the tool frame) close along +-``closing``, the sign nearer the
-    ``current`` pose's."""
+    their closing direction in the tool frame) close along ``closing`` (``keep``) or
+    +-``closing``, the sign nearer the ``current`` pose's."""
     z = approach / np.linalg.norm(approach)
     now = pose_to_frame(current)[:3, :3] @ fingers
-    x = closing if now @ closing >= 0.0 else -closing
+    x = closing if keep or now @ closing >= 0.0 else -closing
     world = np.column_stack([x, np.cross(z, x), z])  # the tool frame were the fingers its x
     f = fingers - fingers[2] * np.array([0.0, 0.0, 1.0])
     f /= np.linalg.norm(f)
