@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import subprocess
 import tempfile
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +55,24 @@ def not_run(reason: str) -> ExperimentResult:
         [Check.true("ran in robosuite's environment", False, reported="runs",
                     criterion=f"not run: {reason}")],
         {}, notes=f"Not run: {reason}.")
+
+
+def _run_jobs(jobs: list[tuple[Any, ...]], workers: int, ctx: RunContext
+              ) -> list[tuple[dict[str, Any], dict[str, bytes]]]:
+    """:func:`series` of each job, in ``workers`` processes (each series has its own plant,
+    seeded alike, so the values do not depend on how many)."""
+    if workers <= 1:
+        results = []
+        for i, job in enumerate(jobs):
+            results.append(series(*job))
+            ctx.progress(i + 1, len(jobs))
+        return results
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
+                             mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(series, *job) for job in jobs]
+        for i, _ in enumerate(as_completed(futures)):
+            ctx.progress(i + 1, len(jobs))
+        return [f.result() for f in futures]
 
 
 def series(task: str, robots: tuple[str, str], learner: str, n: int, seed: int,
@@ -141,19 +161,17 @@ def run_variants(params: Any, ctx: RunContext, task: str, success_target: float,
     ``params.other_robot`` beside it, and the checks: ILC success >= ``success_target`` with
     both pairs, its mean internal-force RMS at most the uncoupled one's."""
     seed = int(ctx.rng.integers(2**31))
-    robots = (params.robot, params.robot)
+    robots, other = (params.robot, params.robot), (params.robot, params.other_robot)
+    jobs = [(task, robots, learner, params.episodes, seed, params.configuration,
+             params.video and learner == "ilc") for learner in VARIANTS]
+    jobs.append((task, other, "ilc", params.other_arm_episodes, seed, params.configuration,
+                 False))
+    results = _run_jobs(jobs, params.workers, ctx)
     by_variant, media = {}, {}
-    for i, learner in enumerate(VARIANTS):
-        film = params.video and learner == "ilc"
-        summary, films = series(task, robots, learner, params.episodes, seed,
-                                params.configuration, film)
+    for learner, (summary, films) in zip(VARIANTS, results, strict=False):
         by_variant[learner] = series_values(summary)
         media.update({f"ilc_{name}": data for name, data in films.items()})
-        ctx.progress(i + 1, len(VARIANTS) + 1)
-    other = (params.robot, params.other_robot)
-    other_values = series_values(series(task, other, "ilc", params.other_arm_episodes, seed,
-                                        params.configuration, False)[0])
-    ctx.progress(len(VARIANTS) + 1, len(VARIANTS) + 1)
+    other_values = series_values(results[-1][0])
     ilc, none = by_variant["ilc"], by_variant["none"]
     measured = {"seed": seed, "episodes": params.episodes, "variants": by_variant,
                 "other_arm": other_values}

@@ -41,6 +41,7 @@ class RSHandoverParams:
     other_robot: str = "IIWA"
     configuration: str = "opposed"
     video: bool = True
+    workers: int = param(4, ge=1, le=64, unit="processes")
 
 
 @register(
@@ -49,7 +50,8 @@ class RSHandoverParams:
           "through the hammer coupled and learned by ILC",
     source="robosuite TwoArmHandover; G coupling ILC",
     params=RSHandoverParams(),
-    quick=replace(RSHandoverParams(), episodes=3, other_arm_episodes=2, video=False),
+    quick=replace(RSHandoverParams(), episodes=3, other_arm_episodes=2, video=False,
+                  workers=1),
     reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (robosuite's _check_success, ILC)",
               "internal_force": "ILC <= uncoupled (mean RMS over the episodes)"},
 )

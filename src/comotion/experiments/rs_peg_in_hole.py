@@ -42,6 +42,7 @@ class RSPegInHoleParams:
     other_robot: str = "IIWA"
     configuration: str = "opposed"
     video: bool = True
+    workers: int = param(4, ge=1, le=64, unit="processes")
 
 
 @register(
@@ -50,7 +51,8 @@ class RSPegInHoleParams:
           "coupling learned by ILC",
     source="robosuite TwoArmPegInHole; G cooperative DMPs and coupling ILC",
     params=RSPegInHoleParams(),
-    quick=replace(RSPegInHoleParams(), episodes=4, other_arm_episodes=2, video=False),
+    quick=replace(RSPegInHoleParams(), episodes=4, other_arm_episodes=2, video=False,
+                  workers=1),
     reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (robosuite's _check_success, ILC)",
               "internal_force": "ILC <= uncoupled (mean RMS over the episodes)"},
 )
