@@ -90,3 +90,33 @@ def test_half_screw_applied_twice_is_the_motion(seed):
     target = motion @ peg
     np.testing.assert_allclose(inverse(inverse(half) @ plate) @ (half @ peg),
                                inverse(plate) @ target, atol=1e-12)
+
+
+class _Boxed:
+    workspace = (np.array([[-0.5, -0.75, 0.8], [-0.5, -0.15, 0.8]]),
+                 np.array([[0.5, 0.15, 1.5], [0.5, 0.75, 1.5]]))
+
+
+def test_a_goal_outside_the_workspace_ends_the_episode_naming_phase_and_arm():
+    from comotion.tasks.robosuite import Unreachable, check_reachable
+
+    inside = np.array([[0.0, -0.3, 1.0, 1, 0, 0, 0], [0.0, 0.3, 1.0, 1, 0, 0, 0]], float)
+    check_reachable(_Boxed(), inside, "approach")
+    check_reachable(object(), inside + 10.0, "approach")  # a plant without a box: no limit
+    outside = inside.copy()
+    outside[1, 1] = -0.2  # arm 1 reaching into arm 0's half
+    with pytest.raises(Unreachable, match=r"^lift: goal of arm 1 outside the workspace$"):
+        check_reachable(_Boxed(), outside, "lift")
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: PegInHoleParameters(hole_bias_m=(0.0, 0.0)),
+     "hole_bias_m must have shape (3,), got (2,)"),
+    (lambda: PegInHoleParameters(c=-1.0), "c must be a number >= 0, got -1.0"),
+])
+def test_bad_parameters_are_refused_in_one_line(make, message):
+    from comotion import InvalidInputError
+
+    with pytest.raises(InvalidInputError) as error:
+        make()
+    assert str(error.value) == message

@@ -14,7 +14,13 @@ from ._contact import HeldObjectWrenches, contact_wrench
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
 from ._media import EpisodeFilm, write_run
-from ._peg_in_hole import PegInHoleParameters, PegInHoleSkill, peg_in_hole_skill
+from ._peg_in_hole import (
+    PegInHoleParameters,
+    PegInHoleSkill,
+    Unreachable,
+    check_reachable,
+    peg_in_hole_skill,
+)
 from ._run import RunResult, run_episodes
 from ._scoring import (
     EpisodeScore,
@@ -56,6 +62,8 @@ __all__ = [
     "PhaseSequencer",
     "RunResult",
     "SkillConfig",
+    "Unreachable",
+    "check_reachable",
     "contact_wrench",
     "handover_skill",
     "internal_force",
