@@ -22,6 +22,9 @@ __all__ = ["VARIANTS", "learning_figure", "not_run", "reason_not_runnable", "run
 VARIANTS = ("none", "coupled", "ilc")
 LABELS = {"none": "uncoupled", "coupled": "coupled, no learning", "ilc": "coupled + ILC"}
 _SERIES_TIMEOUT_S = 4 * 3600.0
+# What the force scores read without any contact (0.02-0.03 N RMS): the ILC's mean internal
+# force may exceed the uncoupled one's by this much and still count as no higher.
+FORCE_FLOOR_N = 0.05
 
 
 def _robosuite_here() -> bool:
@@ -159,7 +162,8 @@ def run_variants(params: Any, ctx: RunContext, task: str, success_target: float,
                  title: str) -> ExperimentResult:
     """The variants on the same seeds with ``params.robot`` twice, the ILC with
     ``params.other_robot`` beside it, and the checks: ILC success >= ``success_target`` with
-    both pairs, its mean internal-force RMS at most the uncoupled one's."""
+    both pairs, its mean internal-force RMS at most the uncoupled one's (to
+    :data:`FORCE_FLOOR_N`)."""
     seed = int(ctx.rng.integers(2**31))
     robots, other = (params.robot, params.robot), (params.robot, params.other_robot)
     jobs = [(task, robots, learner, params.episodes, seed, params.configuration,
@@ -181,16 +185,12 @@ def run_variants(params: Any, ctx: RunContext, task: str, success_target: float,
         Check.at_least(f"ILC: success ({other[0]} and {other[1]})",
                        other_values["success_rate"], success_target,
                        reported=f">= {success_target:.0%}"),
-        Check.at_most("ILC: mean internal-force RMS over the uncoupled one's",
-                      _ratio(ilc["mean_internal_force_rms_N"],
-                             none["mean_internal_force_rms_N"]), 1.0, reported="<= 1"),
+        Check.at_most("ILC: mean internal-force RMS less the uncoupled one's [N]",
+                      ilc["mean_internal_force_rms_N"] - none["mean_internal_force_rms_N"],
+                      FORCE_FLOOR_N, reported=f"<= {FORCE_FLOOR_N} N"),
     ]
     return ExperimentResult(measured, checks, {"learning": learning_figure(by_variant, title)},
                             notes=notes(params, by_variant, other_values), media=media)
-
-
-def _ratio(a: float, b: float) -> float:
-    return a / b if b > 0 else (1.0 if a <= b else float("inf"))
 
 
 def notes(params: Any, by_variant: dict[str, dict[str, Any]], other: dict[str, Any]) -> str:

@@ -53,7 +53,7 @@ class RSHandoverParams:
     quick=replace(RSHandoverParams(), episodes=3, other_arm_episodes=2, video=False,
                   workers=1),
     reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (robosuite's _check_success, ILC)",
-              "internal_force": "ILC <= uncoupled (mean RMS over the episodes)"},
+              "internal_force": "ILC <= uncoupled + 0.05 N (mean RMS over the episodes)"},
 )
 def run(params: RSHandoverParams, ctx: RunContext) -> ExperimentResult:
     reason = reason_not_runnable()

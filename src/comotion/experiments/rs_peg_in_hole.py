@@ -54,7 +54,7 @@ class RSPegInHoleParams:
     quick=replace(RSPegInHoleParams(), episodes=4, other_arm_episodes=2, video=False,
                   workers=1),
     reported={"success_rate": f">= {SUCCESS_TARGET:.0%} (robosuite's _check_success, ILC)",
-              "internal_force": "ILC <= uncoupled (mean RMS over the episodes)"},
+              "internal_force": "ILC <= uncoupled + 0.05 N (mean RMS over the episodes)"},
 )
 def run(params: RSPegInHoleParams, ctx: RunContext) -> ExperimentResult:
     reason = reason_not_runnable()
