@@ -37,7 +37,7 @@ LOCK := $(UV) pip compile --quiet pyproject.toml --universal --python-version 3.
 .PHONY: demo test test-latest test-lowest bench lint lock clean help $(RS_VENV)
 
 help:
-	@echo "make demo   - set up .venv and run 'comotion reproduce --quick' (report in ./comotion-report)"
+	@echo "make demo   - set up .venv and .venv-robosuite and run 'comotion reproduce --quick' (report in ./comotion-report)"
 	@echo "make test   - set up .venv and .venv-robosuite and run the test suite in both"
 	@echo "make bench  - run the benchmarks side by side with peer libraries"
 	@echo "make lint   - ruff check"
@@ -75,7 +75,7 @@ $(RS_STAMP): locks/robosuite.txt pyproject.toml | $(UV)
 
 $(RS_VENV): $(RS_STAMP)
 
-demo: $(ENV_STAMP)
+demo: $(ENV_STAMP) $(RS_STAMP)
 	$(BIN)/comotion reproduce --quick --out comotion-report
 	@echo "report: $(CURDIR)/comotion-report/report.html"
 

@@ -32,8 +32,8 @@ def _numeric_fields(params: object) -> list[dataclasses.Field]:
     return [f for f in dataclasses.fields(params) if numeric(getattr(params, f.name))]
 
 
-def test_there_are_36_experiments() -> None:
-    assert len(_ids()) == 36
+def test_there_are_37_experiments() -> None:
+    assert len(_ids()) == 37
 
 
 @pytest.mark.parametrize("experiment_id", _ids())
