@@ -20,8 +20,16 @@ def _kernel_digest(root: Path) -> str:
     return hashlib.sha256(b"".join((root / f).read_bytes() for f in files)).hexdigest()[:16]
 
 
+def _cache_folder() -> str:
+    """``.numba-cache``, or ``.numba-cache-robosuite`` in a venv with robosuite (its numpy 1
+    must not load kernels compiled against the main venv's numpy 2), as the Makefile names it."""
+    import importlib.util
+
+    return ".numba-cache-robosuite" if importlib.util.find_spec("robosuite") else ".numba-cache"
+
+
 _ROOT = Path(__file__).resolve().parents[1]
-os.environ.setdefault("NUMBA_CACHE_DIR", str(_ROOT / ".numba-cache" / _kernel_digest(_ROOT)))
+os.environ.setdefault("NUMBA_CACHE_DIR", str(_ROOT / _cache_folder() / _kernel_digest(_ROOT)))
 
 
 def pytest_terminal_summary(terminalreporter) -> None:
@@ -31,9 +39,9 @@ def pytest_terminal_summary(terminalreporter) -> None:
 
     here = Path(__file__).resolve().parent / "experiments"
     sys.path.insert(0, str(here))
-    from measured_environment import environment_differences
+    from measured_environment import data_file, environment_differences
 
-    recorded = json.loads((here / "data" / "measured_quick.json").read_text())["environment"]
+    recorded = json.loads(data_file().read_text())["environment"]
     changed = environment_differences(recorded)
     terminalreporter.write_line(
         "recorded quick values: " + ("compared to rounding, rel 1e-9 (the environment they "

@@ -166,8 +166,10 @@ def test_quick_measured_values_are_unchanged(experiment_id: str, quick_record,
     record_property("comparison", "exact" if exact else f"within tolerances ({changed})")
     measured = deterministic(record.metrics["measured"])
     recorded = deterministic(RECORDED[experiment_id])
-    if simulated(experiment_id) and environment_differences(
-            {"mujoco": RECORDED_ENVIRONMENT["mujoco"]}):
+    # robosuite's episodes amplify rounding through contact and 20 learning episodes: in
+    # another environment (a processor too) they keep their checks and shape only
+    if (experiment_id.startswith("RS-") and changed) or (simulated(experiment_id) and (
+            environment_differences({"mujoco": RECORDED_ENVIRONMENT["mujoco"]}))):
         measured, recorded = shape(measured), shape(recorded)
     found = differences(measured, recorded, **tolerances(experiment_id, exact))
     if changed and found:

@@ -98,14 +98,14 @@ class _Boxed:
 
 
 def test_a_goal_outside_the_workspace_ends_the_episode_naming_phase_and_arm():
-    from comotion.tasks.robosuite import Unreachable, check_reachable
+    from comotion.tasks.robosuite import UnreachableGoalError, check_reachable
 
     inside = np.array([[0.0, -0.3, 1.0, 1, 0, 0, 0], [0.0, 0.3, 1.0, 1, 0, 0, 0]], float)
     check_reachable(_Boxed(), inside, "approach")
     check_reachable(object(), inside + 10.0, "approach")  # a plant without a box: no limit
     outside = inside.copy()
     outside[1, 1] = -0.2  # arm 1 reaching into arm 0's half
-    with pytest.raises(Unreachable, match=r"^lift: goal of arm 1 outside the workspace$"):
+    with pytest.raises(UnreachableGoalError, match=r"^lift: goal of arm 1 outside the workspace$"):
         check_reachable(_Boxed(), outside, "lift")
 
 

@@ -68,12 +68,16 @@ def test_the_measured_wrench_is_the_applied_external_one(lift):
     np.testing.assert_allclose(m.extra["torque_3d"][0], np.cross(lever, applied), atol=0.01)
 
 
-def test_a_free_gripper_at_rest_measures_no_wrench(lift):
-    m = lift.reset(_centre(lift))
-    for _ in range(20):  # the reset's last motion dies out (the gripper's inertia is not tared)
-        m = lift.step(m.extra["target_3d"])
-    np.testing.assert_allclose(m.force, 0.0, atol=0.1)
-    np.testing.assert_allclose(m.extra["torque_3d"], 0.0, atol=0.01)
+def test_a_free_gripper_at_rest_measures_no_wrench():
+    plant = RobosuitePlant("TwoArmLift", ("Panda", "Panda"), seed=3)  # grippers never closed
+    try:
+        m = plant.reset(_centre(plant))
+        for _ in range(20):  # the reset's last motion dies out (its inertia is not tared)
+            m = plant.step(m.extra["target_3d"])
+        np.testing.assert_allclose(m.force, 0.0, atol=0.1)
+        np.testing.assert_allclose(m.extra["torque_3d"], 0.0, atol=0.01)
+    finally:
+        plant.close()
 
 
 def test_extra_holds_the_task_objects_reward_and_success(lift):
@@ -169,5 +173,22 @@ def test_joint_targets_need_arms_of_equal_joint_counts():
             plant.step(m.position, joints=np.zeros((2, 7)))
         assert str(error.value) == ("joints targets need arms with equal joint counts, got "
                                     "Panda (7) and UR5e (6)")
+    finally:
+        plant.close()
+
+
+def test_a_diverged_simulation_ends_the_episode_with_the_reason():
+    """MuJoCo resets a state whose accelerations blow up and carries on; the plant must not
+    score that jump back to the start posture as part of the episode."""
+    from comotion import ConvergenceError
+
+    plant = RobosuitePlant("TwoArmLift", ("Panda", "Panda"), seed=1)
+    try:
+        m = plant.new_episode()
+        plant.data.qvel[:] = 1e12  # far beyond anything integrable in one period
+        with pytest.raises(ConvergenceError, match=r"^the simulation diverged \(bad "):
+            plant.step(m.position, orientations=m.extra["orientation"])
+        with pytest.raises(InvalidInputError):  # no step before a new episode
+            plant.step(m.position, orientations=m.extra["orientation"])
     finally:
         plant.close()

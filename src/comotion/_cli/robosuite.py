@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from .._errors import InvalidInputError
 from ..validation import check_int
 from ._common import new_group, print_json
 
@@ -36,6 +37,8 @@ def run(
     from ..tasks.robosuite import EpisodeFilm, run_episodes, write_run
 
     n = check_int("--episodes", episodes, minimum=1)
+    if out is not None and out.exists() and not out.is_dir():  # before hours of episodes
+        raise InvalidInputError(f"--out must be a folder, got the file {str(out)!r}")
     film = EpisodeFilm({0, n - 1}) if out is not None else None
 
     def line(episode: int, score) -> None:

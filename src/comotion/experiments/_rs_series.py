@@ -4,6 +4,7 @@ importable, else through ``comotion robosuite run ... --json`` of ``.venv-robosu
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import tempfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -78,6 +79,20 @@ def _run_jobs(jobs: list[tuple[Any, ...]], workers: int, ctx: RunContext
         return [f.result() for f in futures]
 
 
+def _robosuite_environment() -> dict[str, str]:
+    """This process's environment for a run in .venv-robosuite, with a numba cache of its own
+    beside this one's (kernels compiled against numpy 2 must not load under numpy 1)."""
+    env = dict(os.environ)
+    cache = env.get("NUMBA_CACHE_DIR")
+    if cache:
+        path = Path(cache)
+        parts = [".numba-cache-robosuite" if part == ".numba-cache" else part
+                 for part in path.parts]
+        env["NUMBA_CACHE_DIR"] = (str(Path(*parts)) if parts != list(path.parts)
+                                  else str(path.parent / f"{path.name}-robosuite"))
+    return env
+
+
 def series(task: str, robots: tuple[str, str], learner: str, n: int, seed: int,
            configuration: str, film: bool) -> tuple[dict[str, Any], dict[str, bytes]]:
     """One series' summary with its rows (:meth:`RunResult.summary`, ``rows``), and its media
@@ -107,12 +122,20 @@ def series(task: str, robots: tuple[str, str], learner: str, n: int, seed: int,
                    str(seed), "--learner", learner, "--json"]
         if film:
             command += ["--out", folder]
-        done = subprocess.run(command, capture_output=True, text=True, check=False,
-                              timeout=_SERIES_TIMEOUT_S)
+        what = f"{' '.join(command[1:4])} in .venv-robosuite"
+        try:
+            done = subprocess.run(command, capture_output=True, text=True, check=False,
+                                  timeout=_SERIES_TIMEOUT_S, env=_robosuite_environment())
+        except subprocess.TimeoutExpired as error:
+            raise ComotionError(f"{what} did not finish within {_SERIES_TIMEOUT_S:g} s"
+                                ) from error
         if done.returncode != 0:
             last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
-            raise ComotionError(f"{' '.join(command[1:4])} in .venv-robosuite failed: {last}")
-        summary = json.loads(done.stdout.strip().splitlines()[-1])
+            raise ComotionError(f"{what} failed: {last}")
+        try:
+            summary = json.loads(done.stdout.strip().splitlines()[-1])
+        except (IndexError, json.JSONDecodeError) as error:
+            raise ComotionError(f"{what} printed no JSON summary") from error
         media = {p.name: p.read_bytes() for p in Path(folder).iterdir()
                  if p.suffix in (".png", ".mp4", ".webm")}
     return summary, media

@@ -20,19 +20,16 @@ run and why.
 
 from __future__ import annotations
 
-import json
-import subprocess
-import tempfile
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._errors import ComotionError
 from . import Check, ExperimentResult, RunContext, register
 from ._params import param
 from ._plotting import new_figure
+from ._rs_series import not_run, reason_not_runnable
+from ._rs_series import series as run_series
 
 __all__ = ["RSLiftParams", "run"]
 
@@ -40,7 +37,6 @@ SUCCESS_TARGET = 0.95
 TILT_LIMIT_DEG = 30.0
 FORCE_RATIO_TARGET = 0.2
 VARIANTS = ("none", "coupled", "ilc")
-_SERIES_TIMEOUT_S = 3600.0
 
 
 @dataclass(frozen=True)
@@ -54,68 +50,6 @@ class RSLiftParams:
     other_robot: str = "IIWA"
     configuration: str = "parallel"
     video: bool = True
-
-
-def _robosuite_here() -> bool:
-    from ..sim.robosuite import robosuite_available
-
-    return robosuite_available()
-
-
-def _venv_program() -> Path | None:
-    """``comotion`` of ``.venv-robosuite`` in the working folder or the source checkout."""
-    here = Path(__file__).resolve().parents[3]
-    for root in (Path.cwd(), here):
-        program = root / ".venv-robosuite" / "bin" / "comotion"
-        if program.exists():
-            return program
-    return None
-
-
-def _series(robots: tuple[str, str], learner: str, n: int, seed: int, configuration: str,
-            film: bool) -> tuple[dict[str, Any], dict[str, bytes]]:
-    """One series' summary with its rows, and its media (the first and last episode)."""
-    if _robosuite_here():
-        from ..tasks.robosuite import EpisodeFilm, run_episodes
-
-        recorder = EpisodeFilm({0, n - 1}) if film else None
-        try:
-            result = run_episodes("TwoArmLift", robots, episodes=n, seed=seed,
-                                  configuration=configuration, learner=learner,
-                                  on_step=recorder)
-            media = {}
-            if recorder is not None:
-                with tempfile.TemporaryDirectory() as folder:
-                    media = {p.name: p.read_bytes() for p in recorder.write(Path(folder))}
-        finally:
-            if recorder is not None:
-                recorder.close()
-        return {**result.summary(), "rows": result.rows()}, media
-    program = _venv_program()
-    assert program is not None  # run() checked
-    with tempfile.TemporaryDirectory() as folder:
-        command = [str(program), "robosuite", "run", "TwoArmLift", "--robots", *robots,
-                   "--configuration", configuration, "--episodes", str(n), "--seed",
-                   str(seed), "--learner", learner, "--json"]
-        if film:
-            command += ["--out", folder]
-        done = subprocess.run(command, capture_output=True, text=True, check=False,
-                              timeout=_SERIES_TIMEOUT_S)
-        if done.returncode != 0:
-            last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
-            raise ComotionError(f"{' '.join(command[1:4])} in .venv-robosuite failed: {last}")
-        summary = json.loads(done.stdout.strip().splitlines()[-1])
-        media = {p.name: p.read_bytes() for p in Path(folder).iterdir()
-                 if p.suffix in (".png", ".mp4")}
-    return summary, media
-
-
-def _not_run(reason: str) -> ExperimentResult:
-    return ExperimentResult(
-        {"not_run": reason},
-        [Check.true("ran in robosuite's environment", False, reported="runs",
-                    criterion=f"not run: {reason}")],
-        {}, notes=f"Not run: {reason}.")
 
 
 def _ok(row: dict[str, Any]) -> bool:
@@ -154,22 +88,23 @@ def _measure(summary: dict[str, Any]) -> dict[str, Any]:
               "force_ratio": f"<= {FORCE_RATIO_TARGET} (last 5 / first 5 episodes, ILC)"},
 )
 def run(params: RSLiftParams, ctx: RunContext) -> ExperimentResult:
-    if not _robosuite_here() and _venv_program() is None:
-        return _not_run("robosuite is not installed here and there is no .venv-robosuite "
-                        "(make .venv-robosuite)")
+    reason = reason_not_runnable()
+    if reason is not None:
+        return not_run(reason)
     seed = int(ctx.rng.integers(2**31))
     robots = (params.robot, params.robot)
     series, media = {}, {}
     for i, learner in enumerate(VARIANTS):
         film = params.video and learner == "ilc"
         n = params.episodes if learner == "ilc" else params.ablation_episodes
-        summary, films = _series(robots, learner, n, seed, params.configuration, film)
+        summary, films = run_series("TwoArmLift", robots, learner, n, seed,
+                                    params.configuration, film)
         series[learner] = _measure(summary)
         media.update({f"ilc_{name}": data for name, data in films.items()})
         ctx.progress(i + 1, len(VARIANTS) + 1)
     other = (params.robot, params.other_robot)
-    other_summary, _ = _series(other, "ilc", params.other_arm_episodes, seed,
-                               params.configuration, False)
+    other_summary, _ = run_series("TwoArmLift", other, "ilc", params.other_arm_episodes,
+                                  seed, params.configuration, False)
     ctx.progress(len(VARIANTS) + 1, len(VARIANTS) + 1)
     ilc = series["ilc"]
     measured = {"seed": seed, "episodes": params.episodes,

@@ -84,6 +84,9 @@ def _controller_config(robosuite: Any, robot: str) -> dict[str, Any]:
     return config
 
 
+_DIVERGENCE_WORDS = ("acceleration", "velocity", "position")
+
+
 class RobosuitePlant:
     """A robosuite two-arm task behind comotion's :class:`~comotion.sim.PosePlant` contract.
 
@@ -362,9 +365,25 @@ class RobosuitePlant:
         for i in range(self.n_agents):
             grip = 1.0 if self._gripper_closed[i] else -1.0
             action += [*self._target[i], *rotvecs[i], *([grip] * self._gripper_dims[i])]
+        before = self._divergences()
         _, reward, _, _ = self.env.step(np.array(action))
         self._reward = float(reward)
         self._t += self.dt
+        grown = [word for word, old, new in zip(_DIVERGENCE_WORDS, before, self._divergences(),
+                                                strict=True) if new > old]
+        if grown:  # MuJoCo reset its state: the episode cannot go on from there
+            self._ready = False
+            raise ConvergenceError(
+                f"the simulation diverged (bad {', '.join(grown)}; MuJoCo reset its state) at "
+                f"t = {self._t:.4g} s; start a new episode")
+
+    def _divergences(self) -> tuple[int, ...]:
+        """MuJoCo's counts of bad accelerations, velocities and positions so far."""
+        import mujoco
+
+        warnings = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                    mujoco.mjtWarning.mjWARN_BADQPOS)
+        return tuple(int(self._data.warning[w].number) for w in warnings)
 
     def _drive_to(self, start: NDArray[np.float64], start_quat: NDArray[np.float64],
                   target: NDArray[np.float64], quats: NDArray[np.float64]) -> None:

@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 from ..._errors import InvalidInputError
 from ...sim import Measurement
 from ...sim.mujoco import MujocoPlant
+from ...validation import check_array
 
 __all__ = ["APPROACH", "HAND_SCENE", "REACH_POINT", "KitchenHand", "PickResult"]
 
@@ -115,6 +116,7 @@ class KitchenHand:
     def restore(self, state: NDArray[np.float64]) -> None:
         """Put the scene in a recorded state (kinematics only), e.g. to draw it."""
         nq = self.plant.model.nq
+        state = check_array("state", state, shape=(nq + 3,))
         self.plant.data.qpos[:] = state[:nq]
         self.plant.data.mocap_pos[self._mocap] = state[nq:nq + 3]
         mujoco.mj_forward(self.plant.model, self.plant.data)

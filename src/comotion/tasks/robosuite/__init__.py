@@ -9,15 +9,15 @@ parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`)
 skills. Nothing here imports robosuite: the plant does, when it is made.
 """
 
-from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._contact import HeldObjectWrenches, contact_wrench
+from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
 from ._media import EpisodeFilm, write_run
 from ._peg_in_hole import (
     PegInHoleParameters,
     PegInHoleSkill,
-    Unreachable,
+    UnreachableGoalError,
     check_reachable,
     peg_in_hole_skill,
 )
@@ -62,7 +62,7 @@ __all__ = [
     "PhaseSequencer",
     "RunResult",
     "SkillConfig",
-    "Unreachable",
+    "UnreachableGoalError",
     "check_reachable",
     "contact_wrench",
     "handover_skill",

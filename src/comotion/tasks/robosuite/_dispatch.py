@@ -12,13 +12,10 @@ from ._handover import handover_skill
 from ._lift import lift_skill
 from ._peg_in_hole import peg_in_hole_skill
 from ._scoring import EpisodeTrace
+from ._skills import LEARNERS
 
 __all__ = ["LEARNERS", "SKILLS", "EpisodeSkill", "SkillConfig", "make_skill"]
 
-#: What couples the arms: ``none`` (each arm follows its own DMP), ``coupled`` (through the
-#: measured wrenches, nothing learned), ``ilc`` (coupled, the coupling term learned by
-#: iterative learning control across episodes).
-LEARNERS = ("none", "coupled", "ilc")
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from ...validation import check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
-    Unreachable,
+    UnreachableGoalError,
     _demo_line,
     _follow,
     _hold,
@@ -36,7 +36,14 @@ from ._peg_in_hole import (
     check_reachable,
 )
 from ._scoring import EpisodeTrace
-from ._skills import DemonstratedMove, Phase, PhaseSequencer, pose_measurement
+from ._skills import (
+    DemonstratedMove,
+    Phase,
+    PhaseSequencer,
+    check_period,
+    check_skill,
+    pose_measurement,
+)
 
 __all__ = ["HandoverParameters", "HandoverSkill", "handover_skill"]
 
@@ -115,6 +122,7 @@ class HandoverSkill:
 
     def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
                  ) -> None:
+        learner, dt = check_skill(learner, dt)
         self.learner = learner
         self.parameters = p = parameters or HandoverParameters()
         self.dt = dt
@@ -133,13 +141,14 @@ class HandoverSkill:
         """One episode from ``plant.new_episode()`` (see the module for the phases); an
         episode whose next goal lies outside the plant's workspace, or whose hammer is not
         held after the lift, ends there (a failure, its phase in :attr:`phases_`)."""
+        check_period(self.dt, plant)
         self._plant = plant
         self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
         try:
             self.phases_.append(self._sequence(sequencer, m))
-        except Unreachable as stop:
+        except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
         return sequencer.trace(plant.success())
 

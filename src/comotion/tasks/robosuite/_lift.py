@@ -26,6 +26,8 @@ from ._skills import (
     ObjectFrame,
     Phase,
     PhaseSequencer,
+    check_period,
+    check_skill,
     minimum_jerk,
     pose_measurement,
 )
@@ -68,6 +70,7 @@ class LiftSkill:
 
     def __init__(self, learner: str, dt: float, parameters: LiftParameters | None = None
                  ) -> None:
+        learner, dt = check_skill(learner, dt)
         self.learner = learner
         self.parameters = p = parameters or LiftParameters()
         self.dt = dt
@@ -84,6 +87,7 @@ class LiftSkill:
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
         """One episode from ``plant.new_episode()``: reach, descend, grasp, lift, hold."""
+        check_period(self.dt, plant)
         p = self.parameters
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())

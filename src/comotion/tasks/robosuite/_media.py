@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 from ..._fileio import atomic_write_text
 from ...jsonable import to_jsonable
 from ...plant import Measurement
+from ...validation import check_int
 from ._run import RunResult
 
 __all__ = ["EpisodeFilm", "write_run"]
@@ -37,10 +38,10 @@ class EpisodeFilm:
 
     def __init__(self, episodes: set[int], *, every: int = 2, camera: str = "frontview",
                  width: int = 320, height: int = 240) -> None:
-        self.episodes = set(episodes)
-        self.every = int(every)
+        self.episodes = {check_int("episode", e, minimum=0) for e in episodes}
+        self.every = check_int("every", every, minimum=1)
         self.camera = camera
-        self.size = (int(width), int(height))
+        self.size = (check_int("width", width, minimum=1), check_int("height", height, minimum=1))
         self.frames: dict[int, list[NDArray[np.uint8]]] = {}
         self._renderer: Any = None
         self._model: Any = None

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from ..._errors import InvalidInputError
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
 from ...validation import check_array, check_number
@@ -33,11 +34,13 @@ from ._skills import (
     ObjectFrame,
     Phase,
     PhaseSequencer,
+    check_period,
+    check_skill,
     minimum_jerk,
     pose_measurement,
 )
 
-__all__ = ["PegInHoleParameters", "PegInHoleSkill", "Unreachable", "check_reachable",
+__all__ = ["PegInHoleParameters", "PegInHoleSkill", "UnreachableGoalError", "check_reachable",
            "peg_in_hole_skill"]
 
 # The centre of the plate's square hole (0.1 m wide) in the plate body's frame, m (robosuite's
@@ -49,12 +52,12 @@ _HELD = ("peg_main", "hole_main")
 DIVERGENCE_FACTOR = 1e4  # the bodies robosuite fixes to arm 0's and arm 1's hands
 
 
-class Unreachable(Exception):
+class UnreachableGoalError(InvalidInputError):
     """A skill's next goal lies outside the plant's workspace (the episode ends there)."""
 
 
 def check_reachable(plant: Any, poses: NDArray[np.float64], phase: str) -> None:
-    """Raise :class:`Unreachable` naming ``phase`` when a tool position of ``poses`` (2, 7)
+    """Raise :class:`UnreachableGoalError` naming ``phase`` when a tool position of ``poses`` (2, 7)
     lies outside ``plant.workspace`` (low, high), m."""
     box = getattr(plant, "workspace", None)
     if box is None:
@@ -62,7 +65,7 @@ def check_reachable(plant: Any, poses: NDArray[np.float64], phase: str) -> None:
     low, high = (np.broadcast_to(np.asarray(b, dtype=float), (len(poses), 3)) for b in box)
     outside = np.any((poses[:, :3] < low) | (poses[:, :3] > high), axis=1)
     if np.any(outside):
-        raise Unreachable(f"{phase}: goal of arm {int(np.argmax(outside))} outside the "
+        raise UnreachableGoalError(f"{phase}: goal of arm {int(np.argmax(outside))} outside the "
                           "workspace")
 
 
@@ -134,6 +137,7 @@ class PegInHoleSkill:
 
     def __init__(self, learner: str, dt: float, seed: int = 0,
                  parameters: PegInHoleParameters | None = None) -> None:
+        learner, dt = check_skill(learner, dt)
         self.learner = learner
         self.parameters = p = parameters or PegInHoleParameters()
         self.dt = dt
@@ -157,13 +161,14 @@ class PegInHoleSkill:
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
         """One episode from ``plant.new_episode()``: settle, approach, insert (coupled)."""
+        check_period(self.dt, plant)
         plant = HeldObjectWrenches(plant, _HELD)
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
         try:
             self._sequence(plant, sequencer, m)
             self.phases_.append("insert")
-        except Unreachable as stop:
+        except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
         t, d, cos = plant.env._compute_orientation()
         self.geometry_.append({"t": float(t), "d": float(d), "cos": float(cos)})

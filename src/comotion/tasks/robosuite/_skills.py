@@ -14,11 +14,20 @@ from numpy.typing import ArrayLike, NDArray
 from ..._errors import InvalidInputError
 from ...dmp import CartesianDMP, retarget, transform
 from ...plant import Measurement
-from ...validation import check_array
+from ...validation import check_array, check_choice, check_number
 from ._scoring import EpisodeTrace
 
-__all__ = ["DemonstratedMove", "ObjectFrame", "Phase", "PhaseSequencer", "minimum_jerk",
-           "pose_measurement"]
+__all__ = [
+    "LEARNERS",
+    "DemonstratedMove",
+    "ObjectFrame",
+    "Phase",
+    "PhaseSequencer",
+    "check_period",
+    "check_skill",
+    "minimum_jerk",
+    "pose_measurement",
+]
 
 #: A phase's command for the next period from the measurement now: poses (2, 7).
 CommandFn = Callable[[int, Measurement], NDArray[np.float64]]
@@ -194,3 +203,23 @@ class PhaseSequencer:
         return EpisodeTrace(t=t, tool_poses=poses, wrenches=wrenches, object_poses=objects,
                             held=held.astype(bool), reward=reward, success=bool(success),
                             grasp_points=points)
+
+
+#: What couples the arms: ``none`` (each arm follows its own DMP), ``coupled`` (through the
+#: measured wrenches, nothing learned), ``ilc`` (coupled, the coupling term learned by
+#: iterative learning control across episodes).
+LEARNERS = ("none", "coupled", "ilc")
+
+
+def check_skill(learner: str, dt: float) -> tuple[str, float]:
+    """A skill's learner (one of :data:`LEARNERS`) and control period (s, > 0), checked."""
+    return (check_choice("learner", learner, LEARNERS),
+            check_number("dt", dt, minimum=0.0, exclusive_minimum=True))
+
+
+def check_period(skill_dt: float, plant: object) -> None:
+    """Refuse a plant whose control period is not the one the skill's DMPs were built for."""
+    plant_dt = float(plant.dt)  # type: ignore[attr-defined]
+    if abs(plant_dt - skill_dt) > 1e-9 * skill_dt:
+        raise InvalidInputError(f"the skill was built for a control period of {skill_dt:g} s, "
+                                f"the plant steps {plant_dt:g} s")
