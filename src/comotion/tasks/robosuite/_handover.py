@@ -29,10 +29,6 @@ from ._frames import frame, frame_to_pose, pose_to_frame
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
     UnreachableGoalError,
-    _demo_line,
-    _follow,
-    _hold,
-    _steps,
     check_reachable,
 )
 from ._scoring import EpisodeTrace
@@ -42,7 +38,11 @@ from ._skills import (
     PhaseSequencer,
     check_period,
     check_skill,
+    demo_line,
+    follow,
+    hold,
     pose_measurement,
+    steps_in,
 )
 
 __all__ = ["HandoverParameters", "HandoverSkill", "handover_skill"]
@@ -126,11 +126,11 @@ class HandoverSkill:
         self.learner = learner
         self.parameters = p = parameters or HandoverParameters()
         self.dt = dt
-        self._move = DemonstratedMove(_demo_line(0.3, _steps(p.move_s, dt) + 1), p.move_s, dt)
-        hold = [DemonstratedMove(_demo_line(0.3, _steps(p.hold_s, dt) + 1), p.hold_s,
-                                 dt).dmp for _ in range(2)]
+        self._move = DemonstratedMove(demo_line(0.3, steps_in(p.move_s, dt) + 1), p.move_s, dt)
+        holding = [DemonstratedMove(demo_line(0.3, steps_in(p.hold_s, dt) + 1), p.hold_s,
+                                    dt).dmp for _ in range(2)]
         c = 0.0 if learner == "none" else p.c
-        self.coupled = CooperativePoseDMP(hold, MeasuredForce(2, 6), c=c, c_rotation=0.0)
+        self.coupled = CooperativePoseDMP(holding, MeasuredForce(2, 6), c=c, c_rotation=0.0)
         self.ilc = (CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l,
                                 divergence_factor=DIVERGENCE_FACTOR)
                     if learner == "ilc" else None)
@@ -161,7 +161,7 @@ class HandoverSkill:
         above[2] += p.above_m
         m = self._moves(sequencer, m, "reach", {0: above})
         m = self._moves(sequencer, m, "descend", {0: grasp0})
-        m = sequencer.run(Phase("grasp", _steps(p.grasp_s, dt), _hold(self._poses(m)),
+        m = sequencer.run(Phase("grasp", steps_in(p.grasp_s, dt), hold(self._poses(m)),
                                 grip=(True, False)), m)
         m = self._moves(sequencer, m, "lift", {0: self._lifted(m)})
         if not _holds(plant, 0, plant.env.hammer.contact_geoms):
@@ -169,12 +169,12 @@ class HandoverSkill:
         before, grasp1 = self._arm1_grasp(m)
         m = self._moves(sequencer, m, "meet", {1: before})
         m = self._moves(sequencer, m, "approach", {1: grasp1})
-        m = sequencer.run(Phase("handover grasp", _steps(p.grasp_s, dt),
-                                _hold(self._poses(m)), grip=(True, True)), m)
+        m = sequencer.run(Phase("handover grasp", steps_in(p.grasp_s, dt),
+                                hold(self._poses(m)), grip=(True, True)), m)
         if not _holds(plant, 1, plant.env.hammer.handle_geoms):
             return "meet"
         m = self._double_hold(sequencer, m)
-        m = sequencer.run(Phase("release", _steps(p.grasp_s, dt), _hold(self._poses(m)),
+        m = sequencer.run(Phase("release", steps_in(p.grasp_s, dt), hold(self._poses(m)),
                                 grip=(False, True)), m)
         away = self._poses(m)[0].copy()
         away[2] += p.back_off_m
@@ -260,13 +260,13 @@ class HandoverSkill:
             targets[arm] = goal
         check_reachable(self._plant, targets, name)
         if goals:
-            n = _steps(self.parameters.move_s, self.dt) + 1
+            n = steps_in(self.parameters.move_s, self.dt) + 1
             path = np.repeat(start[np.newaxis], n, axis=0)
             for arm, goal in goals.items():
                 path[:, arm] = self._move.generalise(start[arm], goal)
-            m = sequencer.run(Phase(name, n - 1, _follow(path)), m)
-        return sequencer.run(Phase(f"{name} hold", _steps(self.parameters.settle_s, self.dt),
-                                   _hold(targets)), m)
+            m = sequencer.run(Phase(name, n - 1, follow(path)), m)
+        return sequencer.run(Phase(f"{name} hold", steps_in(self.parameters.settle_s, self.dt),
+                                   hold(targets)), m)
 
     def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
         """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""

@@ -28,8 +28,12 @@ from ._skills import (
     PhaseSequencer,
     check_period,
     check_skill,
+    demo_line,
+    follow,
+    hold,
     minimum_jerk,
     pose_measurement,
+    steps_in,
 )
 
 __all__ = ["LiftParameters", "LiftSkill", "lift_skill"]
@@ -74,9 +78,9 @@ class LiftSkill:
         self.learner = learner
         self.parameters = p = parameters or LiftParameters()
         self.dt = dt
-        self._reach = DemonstratedMove(_demo_line(0.3, _steps(p.reach_s, dt) + 1), p.reach_s,
+        self._reach = DemonstratedMove(demo_line(0.3, steps_in(p.reach_s, dt) + 1), p.reach_s,
                                        dt)
-        self._descend = DemonstratedMove(_demo_line(p.approach_m, _steps(p.descend_s, dt) + 1),
+        self._descend = DemonstratedMove(demo_line(p.approach_m, steps_in(p.descend_s, dt) + 1),
                                          p.descend_s, dt)
         lift_dmps = [DemonstratedMove(_demo_lift(p, dt), p.lift_s + p.hold_s, dt).dmp
                      for _ in range(2)]
@@ -98,9 +102,9 @@ class LiftSkill:
         reach = np.stack([self._reach.generalise(start[i], above[i]) for i in range(2)], axis=1)
         descend = np.stack([self._descend.generalise(above[i], grasps[i]) for i in range(2)],
                            axis=1)
-        m = sequencer.run(Phase("reach", len(reach) - 1, _follow(reach)), m)
-        m = sequencer.run(Phase("descend", len(descend) - 1, _follow(descend)), m)
-        m = sequencer.run(Phase("grasp", _steps(p.grasp_s, self.dt), _hold(grasps),
+        m = sequencer.run(Phase("reach", len(reach) - 1, follow(reach)), m)
+        m = sequencer.run(Phase("descend", len(descend) - 1, follow(descend)), m)
+        m = sequencer.run(Phase("grasp", steps_in(p.grasp_s, self.dt), hold(grasps),
                                 grip=(True, True)), m)
         frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
                                                       m.extra["object_orientation"]]))
@@ -139,28 +143,9 @@ def lift_skill(config: Any) -> LiftSkill:
     return LiftSkill(config.learner, 0.05)
 
 
-def _steps(duration: float, dt: float) -> int:
-    return max(1, int(round(duration / dt)))
-
-
-def _follow(path: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
-    return lambda k, _: path[k + 1]
-
-
-def _hold(poses: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
-    return lambda k, _: poses
-
-
-def _demo_line(length: float, n: int) -> NDArray[np.float64]:
-    """The demonstration of a reach: a minimum-jerk straight line of ``length`` m."""
-    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
-    poses[:, 0] = length * minimum_jerk(n)
-    return poses
-
-
 def _demo_lift(p: LiftParameters, dt: float) -> NDArray[np.float64]:
     """The demonstration of the lift: up by ``lift_m`` (minimum jerk), then held."""
-    n_lift, n_hold = _steps(p.lift_s, dt), _steps(p.hold_s, dt)
+    n_lift, n_hold = steps_in(p.lift_s, dt), steps_in(p.hold_s, dt)
     poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n_lift + n_hold + 1, 1))
     poses[:n_lift + 1, 2] = p.lift_m * minimum_jerk(n_lift + 1)
     poses[n_lift + 1:, 2] = p.lift_m

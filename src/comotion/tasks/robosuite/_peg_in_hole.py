@@ -36,8 +36,11 @@ from ._skills import (
     PhaseSequencer,
     check_period,
     check_skill,
-    minimum_jerk,
+    demo_line,
+    follow,
+    hold,
     pose_measurement,
+    steps_in,
 )
 
 __all__ = ["PegInHoleParameters", "PegInHoleSkill", "UnreachableGoalError", "check_reachable",
@@ -142,11 +145,11 @@ class PegInHoleSkill:
         self.parameters = p = parameters or PegInHoleParameters()
         self.dt = dt
         self.rng = np.random.default_rng(seed)
-        self._approach = DemonstratedMove(_demo_line(0.3, _steps(p.approach_s, dt) + 1),
+        self._approach = DemonstratedMove(demo_line(0.3, steps_in(p.approach_s, dt) + 1),
                                           p.approach_s, dt)
         # in the insertion frame (x along the insertion) the peg moves +x, the plate -x
-        insert = [DemonstratedMove(_demo_line(sign * p.standoff_m / 2.0,
-                                              _steps(p.insert_s, dt) + 1), p.insert_s, dt).dmp
+        insert = [DemonstratedMove(demo_line(sign * p.standoff_m / 2.0,
+                                              steps_in(p.insert_s, dt) + 1), p.insert_s, dt).dmp
                   for sign in (1.0, -1.0)]
         coupled = learner != "none"
         self.coupled = CooperativePoseDMP(
@@ -177,7 +180,7 @@ class PegInHoleSkill:
     def _sequence(self, plant: Any, sequencer: PhaseSequencer, m: Measurement) -> None:
         p = self.parameters
         start = pose_measurement(m).position
-        m = sequencer.run(Phase("settle", _steps(p.settle_s, self.dt), _hold(start)), m)
+        m = sequencer.run(Phase("settle", steps_in(p.settle_s, self.dt), hold(start)), m)
         clear, standoff, inserted, frame = self._goals(pose_measurement(m))
         for name, goal in (("clear", clear), ("approach", standoff), ("insert", inserted)):
             check_reachable(plant, goal, name)
@@ -185,8 +188,8 @@ class PegInHoleSkill:
             start = pose_measurement(m).position
             path = np.stack([self._approach.generalise(start[i], goal[i]) for i in range(2)],
                             axis=1)
-            m = sequencer.run(Phase(name, len(path) - 1, _follow(path)), m)
-            m = sequencer.run(Phase(f"{name} hold", _steps(p.settle_s, self.dt), _hold(goal)),
+            m = sequencer.run(Phase(name, len(path) - 1, follow(path)), m)
+            m = sequencer.run(Phase(f"{name} hold", steps_in(p.settle_s, self.dt), hold(goal)),
                               m)
         self._insert(sequencer, m, frame, frame.poses_in(standoff), frame.poses_in(inserted))
 
@@ -286,20 +289,3 @@ def _frame_along(x: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.column_stack([x, y, np.cross(x, y)])
 
 
-def _steps(duration: float, dt: float) -> int:
-    return max(1, int(round(duration / dt)))
-
-
-def _follow(path: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
-    return lambda k, _: path[k + 1]
-
-
-def _hold(poses: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
-    return lambda k, _: poses
-
-
-def _demo_line(length: float, n: int) -> NDArray[np.float64]:
-    """The demonstration of a move: a minimum-jerk straight line of ``length`` m."""
-    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
-    poses[:, 0] = length * minimum_jerk(n)
-    return poses

@@ -223,3 +223,26 @@ def check_period(skill_dt: float, plant: object) -> None:
     if abs(plant_dt - skill_dt) > 1e-9 * skill_dt:
         raise InvalidInputError(f"the skill was built for a control period of {skill_dt:g} s, "
                                 f"the plant steps {plant_dt:g} s")
+
+
+def steps_in(duration: float, dt: float) -> int:
+    """Control periods of ``dt`` s in a phase of ``duration`` s (at least one)."""
+    return max(1, int(round(duration / dt)))
+
+
+def follow(path: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    """A phase's goal function that steps along ``path`` (its row k + 1 at step k)."""
+    return lambda k, _: path[k + 1]
+
+
+def hold(poses: NDArray[np.float64]) -> Callable[[int, Measurement], NDArray[np.float64]]:
+    """A phase's goal function that holds ``poses``."""
+    return lambda k, _: poses
+
+
+def demo_line(length: float, n: int) -> NDArray[np.float64]:
+    """The demonstration of a move: a minimum-jerk straight line of ``length`` m along x, ``n``
+    poses (x, y, z, qw, qx, qy, qz)."""
+    poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
+    poses[:, 0] = length * minimum_jerk(n)
+    return poses
