@@ -42,6 +42,7 @@ from ._skills import (
     follow,
     hold,
     pose_measurement,
+    run_coupled_epoch,
     steps_in,
 )
 
@@ -273,21 +274,8 @@ class HandoverSkill:
         poses = self._poses(m)
         for dmp, pose in zip(self.coupled.dmps, poses, strict=True):
             dmp.start_y, dmp.start_yd, dmp.goal_y = pose, np.zeros(6), pose
-        stepper: Any = self.ilc if self.ilc is not None else self.coupled
-        if self.ilc is not None:
-            self.ilc.begin_epoch()
-        else:
-            self.coupled.reset()
-
-        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
-            return stepper.step(_horizontal(measurement))
-
-        m = sequencer.run(Phase("double hold", self.coupled.n_steps, command, held=True), m)
-        if self.ilc is not None:
-            self.ilc.finish_epoch(_horizontal(m))
-        else:
-            self.coupled.finish(_horizontal(m))
-        return m
+        return run_coupled_epoch(sequencer, "double hold", self.coupled, self.ilc,
+                                 _horizontal, lambda poses: poses, m)
 
 
 def _holds(plant: Any, arm: int, geoms: Any) -> bool:

@@ -33,6 +33,7 @@ from ._skills import (
     hold,
     minimum_jerk,
     pose_measurement,
+    run_coupled_epoch,
     steps_in,
 )
 
@@ -118,23 +119,10 @@ class LiftSkill:
             dmp.start_y = grasp
             dmp.start_yd = np.zeros(6)
             dmp.goal_y = np.concatenate([grasp[:3] + lift, grasp[3:]])
-        if self.ilc is not None:
-            self.ilc.begin_epoch()
-        else:
-            self.coupled.reset()
-        stepper = self.ilc if self.ilc is not None else self.coupled
-
-        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
-            local = frame.measurement_in(pose_measurement(measurement))
-            return frame.poses_out(stepper.step(local))
-
-        m = sequencer.run(Phase("lift", self.coupled.n_steps, command, held=True), m)
-        local = frame.measurement_in(pose_measurement(m))
-        if self.ilc is not None:
-            self.ilc.finish_epoch(local)
-        else:
-            self.coupled.finish(local)
-        return m
+        return run_coupled_epoch(sequencer, "lift", self.coupled, self.ilc,
+                                 lambda measurement: frame.measurement_in(
+                                     pose_measurement(measurement)),
+                                 frame.poses_out, m)
 
 
 def lift_skill(config: Any) -> LiftSkill:

@@ -40,6 +40,7 @@ from ._skills import (
     follow,
     hold,
     pose_measurement,
+    run_coupled_epoch,
     steps_in,
 )
 
@@ -227,23 +228,10 @@ class PegInHoleSkill:
         """The coupled insertion in the insertion frame (tool poses given in it)."""
         for dmp, start, goal in zip(self.coupled.dmps, standoff, inserted, strict=True):
             dmp.start_y, dmp.start_yd, dmp.goal_y = start, np.zeros(6), goal
-        stepper: Any = self.ilc if self.ilc is not None else self.coupled
-        if self.ilc is not None:
-            self.ilc.begin_epoch()
-        else:
-            self.coupled.reset()
-
-        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
-            return frame.poses_out(stepper.step(frame.measurement_in(
-                pose_measurement(measurement))))
-
-        m = sequencer.run(Phase("insert", self.coupled.n_steps, command, held=True), m)
-        last = frame.measurement_in(pose_measurement(m))
-        if self.ilc is not None:
-            self.ilc.finish_epoch(last)
-        else:
-            self.coupled.finish(last)
-        return m
+        return run_coupled_epoch(sequencer, "insert", self.coupled, self.ilc,
+                                 lambda measurement: frame.measurement_in(
+                                     pose_measurement(measurement)),
+                                 frame.poses_out, m)
 
 
 def peg_in_hole_skill(config: Any) -> PegInHoleSkill:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import pytransform3d.rotations as pr
@@ -246,3 +247,26 @@ def demo_line(length: float, n: int) -> NDArray[np.float64]:
     poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
     poses[:, 0] = length * minimum_jerk(n)
     return poses
+
+
+def run_coupled_epoch(sequencer: PhaseSequencer, name: str, coupled: Any, ilc: Any,
+                      local: Callable[[Measurement], Measurement],
+                      out: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+                      m: Measurement) -> Measurement:
+    """One epoch of the cooperative DMP ``coupled`` as the held phase ``name``, through its
+    coupling-term ILC ``ilc`` when it learns (None: the coupling as it is): each measurement
+    mapped by ``local`` into the DMP's frame, each commanded pose by ``out`` back to the
+    plant's. Returns the phase's last measurement."""
+    stepper = coupled if ilc is None else ilc
+    if ilc is None:
+        coupled.reset()
+    else:
+        ilc.begin_epoch()
+    m = sequencer.run(Phase(name, coupled.n_steps,
+                            lambda _, measurement: out(stepper.step(local(measurement))),
+                            held=True), m)
+    if ilc is None:
+        coupled.finish(local(m))
+    else:
+        ilc.finish_epoch(local(m))
+    return m
