@@ -1,5 +1,8 @@
 """The coordination scores on known wrenches and poses (numpy only: runs in every venv)."""
 
+import dataclasses
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -107,3 +110,19 @@ def test_a_trace_of_the_wrong_shape_names_the_field():
         EpisodeTrace(np.zeros(3), np.zeros((3, 2, 6)), np.zeros((3, 2, 6)), np.zeros((3, 7)),
                      np.zeros(3, bool), np.zeros(3), True)
     assert str(error.value) == "tool_poses must have shape (3, 2, 7), got (3, 2, 6)"
+
+
+def test_where_an_episode_stopped_and_its_task_measures_reach_the_row():
+    trace = dataclasses.replace(_trace(held_from=6), last_phase="handover grasp",
+                                task_measures={"t": 0.02, "d": 0.01})
+    row = score_episode(trace).to_dict()
+    assert row["last_phase"] == "handover grasp"
+    assert row["task_measures"] == {"t": 0.02, "d": 0.01}
+    assert row["held_s"] == 0.0
+    json.dumps(row)
+
+
+def test_a_task_measure_that_is_not_finite_is_refused():
+    with pytest.raises(InvalidInputError) as error:
+        dataclasses.replace(_trace(), task_measures={"t": float("nan")})
+    assert str(error.value) == "task_measures['t'] must be a finite number, got nan"

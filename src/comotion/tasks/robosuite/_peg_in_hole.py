@@ -175,8 +175,9 @@ class PegInHoleSkill:
         except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
         t, d, cos = plant.env._compute_orientation()
-        self.geometry_.append({"t": float(t), "d": float(d), "cos": float(cos)})
-        return sequencer.trace(plant.success())
+        geometry = {"t": float(t), "d": float(d), "cos": float(cos)}
+        self.geometry_.append(geometry)
+        return sequencer.trace(plant.success(), task_measures=geometry)
 
     def _sequence(self, plant: Any, sequencer: PhaseSequencer, m: Measurement) -> None:
         p = self.parameters

@@ -18,8 +18,9 @@ relative-pose error
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,7 @@ import pytransform3d.batch_rotations as pbr
 from numpy.typing import ArrayLike, NDArray
 
 from ..._errors import InvalidInputError
-from ...validation import check_array
+from ...validation import check_array, check_number
 
 __all__ = ["EpisodeScore", "EpisodeTrace", "LearningCurve", "internal_force", "learning_curve",
            "relative_pose_error", "score_episode", "tilt_deg"]
@@ -55,6 +56,12 @@ class EpisodeTrace:
         The task's own success check at the episode's end.
     grasp_points : ndarray, shape (n, 2, 3), optional
         Where each gripper holds the object, m (default: the tool positions).
+    last_phase : str
+        The name of the last phase the skill began ("" when none): where a failed episode
+        stopped.
+    task_measures : mapping of str to float
+        The task's own quantities at the episode's end (e.g. the peg's depth in the hole, m),
+        by name.
     """
 
     t: NDArray[np.float64]
@@ -65,9 +72,17 @@ class EpisodeTrace:
     reward: NDArray[np.float64]
     success: bool
     grasp_points: NDArray[np.float64] | None = None
+    last_phase: str = ""
+    task_measures: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
     def __post_init__(self) -> None:
         n = len(check_array("t", self.t, ndim=1))
+        if not isinstance(self.last_phase, str):
+            raise InvalidInputError(f"last_phase must be a str, got "
+                                    f"{type(self.last_phase).__name__}")
+        measures = {str(k): float(check_number(f"task_measures[{k!r}]", v))
+                    for k, v in dict(self.task_measures).items()}
+        object.__setattr__(self, "task_measures", MappingProxyType(measures))
         for name, shape in (("tool_poses", (n, 2, 7)), ("wrenches", (n, 2, 6)),
                             ("object_poses", (n, 7)), ("reward", (n,))):
             check_array(name, getattr(self, name), shape=shape)
@@ -96,6 +111,10 @@ class EpisodeScore:
         Largest tilt of the object over the held samples, degrees.
     relative_position_error_m, relative_angle_error_deg : float
         Largest drift of the tools' relative pose from the first held sample's.
+    last_phase : str
+        The last phase the skill began.
+    task_measures : dict of str to float
+        The task's own quantities at the episode's end.
     """
 
     success: bool
@@ -106,10 +125,13 @@ class EpisodeScore:
     tilt_deg_max: float
     relative_position_error_m: float
     relative_angle_error_deg: float
+    last_phase: str = ""
+    task_measures: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
     def to_dict(self) -> dict[str, Any]:
         """The scores by name (JSON-ready)."""
-        return asdict(self)
+        scores = {f.name: getattr(self, f.name) for f in fields(self)}
+        return {**scores, "task_measures": dict(self.task_measures)}
 
 
 def internal_force(forces: ArrayLike, grasp_points: ArrayLike) -> NDArray[np.float64]:
@@ -187,8 +209,10 @@ def score_episode(trace: EpisodeTrace) -> EpisodeScore:
     held = np.flatnonzero(trace.held)
     dt = float(np.median(np.diff(trace.t))) if len(trace.t) > 1 else 0.0
     reward = float(np.sum(trace.reward))
+    ending = {"last_phase": trace.last_phase, "task_measures": trace.task_measures}
     if held.size == 0:
-        return EpisodeScore(bool(trace.success), reward, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return EpisodeScore(bool(trace.success), reward, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                            **ending)
     points = (trace.tool_poses[:, :, :3] if trace.grasp_points is None
               else trace.grasp_points)[held]
     squeeze = np.abs(internal_force(trace.wrenches[held, :, :3], points))
@@ -199,7 +223,7 @@ def score_episode(trace: EpisodeTrace) -> EpisodeScore:
         internal_force_peak_N=float(np.max(squeeze)),
         tilt_deg_max=float(np.max(tilt_deg(trace.object_poses[held, 3:]))),
         relative_position_error_m=float(np.max(position)),
-        relative_angle_error_deg=float(np.max(angle)))
+        relative_angle_error_deg=float(np.max(angle)), **ending)
 
 
 @dataclass(frozen=True)

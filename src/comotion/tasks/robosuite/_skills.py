@@ -3,7 +3,7 @@ sequencer that records what the episode measured, and the object frame the coupl
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
@@ -166,6 +166,7 @@ class PhaseSequencer:
         self._rows: list[tuple[float, NDArray[np.float64], NDArray[np.float64],
                                NDArray[np.float64], bool, float]] = []
         self.phase_starts: dict[str, int] = {}
+        self.last_phase = ""
 
     def start(self, measurement: Measurement) -> Measurement:
         """Record the episode's first measurement (after ``new_episode``)."""
@@ -178,6 +179,7 @@ class PhaseSequencer:
             raise InvalidInputError(f"phase {phase.name!r} must have n_steps >= 1, got "
                                     f"{phase.n_steps}")
         self.phase_starts[phase.name] = len(self._rows)
+        self.last_phase = phase.name
         if phase.grip is not None:
             for arm, closed in enumerate(phase.grip):
                 self.plant.grip(arm, closed)
@@ -195,15 +197,17 @@ class PhaseSequencer:
         if self.on_step is not None:
             self.on_step(m)
 
-    def trace(self, success: bool, grasp_points: Sequence[ArrayLike] | None = None
-              ) -> EpisodeTrace:
-        """The recorded episode."""
+    def trace(self, success: bool, grasp_points: Sequence[ArrayLike] | None = None,
+              task_measures: Mapping[str, float] | None = None) -> EpisodeTrace:
+        """The recorded episode, ending in the last phase begun, with the task's own
+        end-of-episode ``task_measures``."""
         t, poses, wrenches, objects, held, reward = (np.array(c) for c in zip(*self._rows,
                                                                                strict=True))
         points = None if grasp_points is None else np.asarray(grasp_points, dtype=np.float64)
         return EpisodeTrace(t=t, tool_poses=poses, wrenches=wrenches, object_poses=objects,
                             held=held.astype(bool), reward=reward, success=bool(success),
-                            grasp_points=points)
+                            grasp_points=points, last_phase=self.last_phase,
+                            task_measures=MappingProxyType(dict(task_measures or {})))
 
 
 #: What couples the arms: ``none`` (each arm follows its own DMP), ``coupled`` (through the
