@@ -67,7 +67,9 @@ $(BENCH_STAMP): locks/dev.txt pyproject.toml | $(BIN)/python
 	@rm -f $(STAMP)
 	@touch $(BENCH_STAMP)
 
+# numpy 1.26 (robosuite pins numpy < 2) has wheels for CPython 3.9-3.12 only.
 $(RS_STAMP): locks/robosuite.txt pyproject.toml | $(UV)
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info >= (3, 13) and "robosuite 1.5.2 needs numpy < 2, which has no wheels for Python %d.%d: run make with PYTHON=python3.12 (or 3.10, 3.11)" % sys.version_info[:2])'
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) $(RS_VENV)
 	$(UV) pip sync --quiet --python $(RS_BIN)/python --require-hashes locks/robosuite.txt
 	$(UV) pip install --quiet --python $(RS_BIN)/python --no-deps -e .
