@@ -135,6 +135,7 @@ def test_two_pandas_holding_a_stick_reach_commanded_targets(panda_scene: Path) -
     joints = measurement.extra["joint_position"]
     assert joints.shape == (2, 7) and np.max(np.abs(measurement.extra["joint_velocity"])) < 0.05
     assert np.all(measurement.extra["joint_limit_margin"] > 0.0)
+    assert measurement.extra["object_name"] == load_scene("stick").grasps[0].object
     stick = measurement.extra["object_position"]
     np.testing.assert_allclose(stick[:2], target.mean(axis=0)[:2], atol=REACH_TOLERANCE_M)
 

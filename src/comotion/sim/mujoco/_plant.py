@@ -65,7 +65,10 @@ class MujocoPlant:
     The scene's closed grasps hold from every reset on; :meth:`grasp` closes a grasp at run
     time (the object held where it is, refused when the tool tip is farther than the grasp's
     tolerance from its site) and :meth:`release` opens it (the object then moves by physics
-    alone). ``Measurement.extra["grasps_closed"]`` names the grasps closed.
+    alone). ``Measurement.extra["grasps_closed"]`` names the grasps closed. In a scene with
+    grasps, ``extra["object_name"]``, ``["object_position"]`` (m) and
+    ``["object_orientation"]`` (qw, qx, qy, qz) give the world pose of the body that the
+    scene's first grasp holds.
 
     Parameters
     ----------
@@ -626,6 +629,7 @@ class MujocoPlant:
             return {}
         obj = int(self.model.eq_obj2id[self.model.equality(self.scene.grips[0]).id])
         state: dict[str, Any] = {
+            "object_name": self.model.body(obj).name,
             "object_position": self.data.xpos[obj].copy(),
             "object_orientation": self.data.xquat[obj].copy(),
         }
