@@ -1,11 +1,19 @@
-"""The shared skill parts: a demonstrated move generalised keeps its shape; the object frame."""
+"""The shared skill parts: a demonstrated move generalised keeps its shape; the object frame;
+the lift's parameters and its settle after the grasp."""
 
 import numpy as np
 import pytest
 
 from comotion import InvalidInputError
 from comotion.plant import Measurement
-from comotion.tasks.robosuite import DemonstratedMove, ObjectFrame, minimum_jerk
+from comotion.tasks.robosuite import (
+    DemonstratedMove,
+    LiftParameters,
+    LiftSkill,
+    ObjectFrame,
+    internal_force,
+    minimum_jerk,
+)
 
 
 def _line_demo(length=0.3, n=41):
@@ -53,3 +61,35 @@ def test_the_object_frame_moves_poses_and_wrenches_in_and_back_out():
     m = frame.measurement_in(Measurement(0.5, poses, wrench))
     assert m.t == 0.5
     np.testing.assert_allclose(m.force, local)
+
+
+def test_lift_parameters_name_a_bad_field():
+    with pytest.raises(InvalidInputError) as error:
+        LiftParameters(settle_gain=-0.001)
+    assert str(error.value) == "settle_gain must be a number >= 0, got -0.001"
+
+
+@pytest.mark.robosuite
+def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
+    """Closing the grippers pulls each tool off its commanded pose (the handle centres itself
+    between the fingers), a squeeze of several newtons; in the settle each tool yields to
+    the force on it, and the lift starts from where the handles hold the tools."""
+    from comotion.sim.robosuite import RobosuitePlant
+
+    plant = RobosuitePlant("TwoArmLift", ("Panda", "Panda"), seed=3)
+    p = LiftParameters(reach_s=1.2, descend_s=0.6, lift_s=0.5, hold_s=0.25, lift_m=0.05)
+    skill = LiftSkill("none", plant.dt, p)
+    seen: list = []
+    trace = skill.run_episode(plant, seen.append)
+    grasped = round((p.reach_s + p.descend_s + p.grasp_s) / plant.dt)  # samples from 0
+    settled = grasped + round(p.settle_s / plant.dt)
+    squeeze = internal_force(np.array([m.force for m in seen]),
+                             np.array([m.position for m in seen]))
+    assert squeeze[grasped] > 2.0  # what the lift started with before the settle
+    assert abs(squeeze[settled]) < 0.3
+    assert np.linalg.norm(seen[settled].force, axis=1).max() < 0.4
+    start = seen[settled].extra["target_3d"]
+    assert np.linalg.norm(start - seen[grasped].extra["target_3d"], axis=1).min() > 0.001
+    np.testing.assert_allclose(seen[settled + 1].extra["target_3d"][:, :2], start[:, :2],
+                               atol=1e-4)  # the lift goes up from there
+    assert trace.held.sum() == round((p.lift_s + p.hold_s) / plant.dt)

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
+from ...validation import check_number
 from ._scoring import EpisodeTrace
 from ._skills import (
     DemonstratedMove,
@@ -52,6 +53,10 @@ class LiftParameters:
         Height the pot is lifted by, m.
     reach_s, descend_s, grasp_s, lift_s, hold_s : float
         Durations of the phases, s.
+    settle_s : float
+        Duration of the compliant settle between the grasp and the lift, s.
+    settle_gain : float
+        How fast each tool yields to the external force on it in the settle, m/s per N.
     c : float
         Force-coupling gain, m/N (0 leaves the arms uncoupled).
     ilc_q, ilc_l : float
@@ -63,11 +68,21 @@ class LiftParameters:
     reach_s: float = 2.0
     descend_s: float = 1.0
     grasp_s: float = 0.75
+    settle_s: float = 1.0
+    settle_gain: float = 0.006
     lift_s: float = 2.5
     hold_s: float = 1.0
     c: float = 0.01
     ilc_q: float = 0.99
     ilc_l: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("approach_m", "lift_m", "reach_s", "descend_s", "grasp_s", "settle_s",
+                     "lift_s", "hold_s"):
+            check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
+        for name in ("settle_gain", "c", "ilc_l"):
+            check_number(name, getattr(self, name), minimum=0.0)
+        check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
 
 
 class LiftSkill:
@@ -107,10 +122,26 @@ class LiftSkill:
         m = sequencer.run(Phase("descend", len(descend) - 1, follow(descend)), m)
         m = sequencer.run(Phase("grasp", steps_in(p.grasp_s, self.dt), hold(grasps),
                                 grip=(True, True)), m)
+        settled = grasps.copy()
+        m = sequencer.run(Phase("settle", steps_in(p.settle_s, self.dt),
+                                self._yielding(settled)), m)
         frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
                                                       m.extra["object_orientation"]]))
-        m = self._lift(sequencer, m, frame, frame.poses_in(grasps))
+        m = self._lift(sequencer, m, frame, frame.poses_in(settled))
         return sequencer.trace(plant.success())
+
+    def _yielding(self, poses: NDArray[np.float64]
+                  ) -> Callable[[int, Measurement], NDArray[np.float64]]:
+        """The settle's command: each tool's commanded position moves along the external force
+        on it at ``settle_gain`` (m/s per N), in place in ``poses``, so the pre-load the grasp
+        left in the handles goes (the pot rests on the table: no force on a gripper is load).
+        Each arm reads only its own sensor, so every learner settles alike."""
+        gain = self.parameters.settle_gain * self.dt
+
+        def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
+            poses[:, :3] += gain * measurement.force
+            return poses
+        return command
 
     def _lift(self, sequencer: PhaseSequencer, m: Measurement, frame: ObjectFrame,
               grasps: NDArray[np.float64]) -> Measurement:
