@@ -1,11 +1,15 @@
-"""TwoArmLift: both arms reach the pot's handles, grasp, lift it together and hold it.
+"""TwoArmLift: both arms reach the pot's handles, grasp, settle, lift it together and hold it.
 
 Each arm's reach and descent are DMPs demonstrated once (minimum-jerk paths) and generalised
-per episode to the observed handle poses. The lift-and-hold is a :class:`CooperativePoseDMP`
-of both arms in the pot's frame at grasp time, so the demonstration and whatever is learned
-carry over to every placement of the pot; the arms are coupled through the measured wrist
-wrenches (W_1 - W_2, translation only) and, with ``learner="ilc"``, the coupling term is
-learned by :class:`CouplingILC` from episode to episode.
+per episode to the observed handle poses. Closing the grippers pulls each tool off its
+commanded pose and leaves a squeeze in the handles that changes with the placement; in the
+settle each tool yields to the force on it (the pot still on the table) until it is relieved,
+and the lift starts from the settled commands. The lift-and-hold is a
+:class:`CooperativePoseDMP` of both arms in the pot's frame at the end of the settle, so the
+demonstration and whatever is learned carry over to every placement of the pot; the arms are
+coupled through the measured wrist wrenches (W_1 - W_2, translation only) and, with
+``learner="ilc"``, the coupling term is learned by :class:`CouplingILC` from episode to
+episode.
 """
 
 from __future__ import annotations
@@ -106,7 +110,8 @@ class LiftSkill:
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
-        """One episode from ``plant.new_episode()``: reach, descend, grasp, lift, hold."""
+        """One episode from ``plant.new_episode()``: reach, descend, grasp, settle, lift,
+        hold."""
         check_period(self.dt, plant)
         p = self.parameters
         sequencer = PhaseSequencer(plant, on_step)
