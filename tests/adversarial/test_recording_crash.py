@@ -88,8 +88,11 @@ def test_a_recording_survives_kill_9_of_the_server_ten_seconds_into_a_session(tm
     command = times["/robot/command/agent1"]
     recorded_s = (max(command) - min(command)) / 1e9 + 0.005
     answered_a_second_before = sum(1 for t in acked if t <= killed_at - 1.0)
+    assert answered_a_second_before > 0
     assert len(command) >= answered_a_second_before  # at most the last second is lost
-    assert recorded_s >= 9.0
+    # the file spans every period answered until a second before the kill (a loaded machine
+    # simulates fewer than 200 periods per wall second, so the span is counted, not timed)
+    assert recorded_s >= answered_a_second_before * 0.005 - 1e-9
     np.testing.assert_array_equal(np.diff(command), 5_000_000)  # no period missing inside
     assert set(times) >= {"/robot/position/agent1", "/robot/wrench/agent1", "/robot/flags"}
 
@@ -196,16 +199,22 @@ def _limited(script: str, *args: str, limit: int = 40_000) -> subprocess.Complet
                           preexec_fn=limit_size, timeout=120, cwd=ROOT)
 
 
-def test_a_file_too_large_is_one_error_line_naming_the_file(tmp_path):
+def test_a_file_too_large_is_one_error_line_naming_the_file(tmp_path, tmp_path_factory):
     from comotion.dmp import DMP
     from comotion.io import save_skill
 
     T = np.arange(201) * 0.005
     dmp = DMP(3, dt=0.005, n_weights_per_dim=10).imitate(T, np.column_stack([T, T, T]))
     save_skill(tmp_path / "reach.json", dmp)
+    cli = "import sys; from comotion.cli import main; sys.exit(main(sys.argv[1:]))"
+    # the same rollout without a limit first: numba's cache, written on a first compile, would
+    # also fail beyond the limit (with numba's own error, which names no file)
+    warm = tmp_path_factory.mktemp("warm")
+    subprocess.run([sys.executable, "-c", cli, "skill", "rollout", str(tmp_path / "reach.json"),
+                    "--out", str(warm / "small.mcap"), "--execution-time", "1"],
+                   check=True, capture_output=True, timeout=120, cwd=ROOT)
     out = tmp_path / "big.mcap"
-    done = _limited("import sys; from comotion.cli import main; sys.exit(main(sys.argv[1:]))",
-                    "skill", "rollout", str(tmp_path / "reach.json"), "--out", str(out),
+    done = _limited(cli, "skill", "rollout", str(tmp_path / "reach.json"), "--out", str(out),
                     "--execution-time", "200")
     assert (done.returncode, done.stderr) == (2, f"comotion: error: File too large: {out}\n")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["reach.json"]

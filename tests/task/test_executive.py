@@ -257,8 +257,10 @@ def test_refuses_when_common_sense_cannot_tell_the_fridge_from_the_table(memory,
               "table"])), min_size=1, max_size=3, unique_by=lambda g: g[0]))
 def test_every_commanded_constant_is_grounded(seed, goals):
     memory = explored_memory(seed)
+    # inside the explored +-0.2 m around each home: at its corner (-0.2, 0.1) the cup lay outside
+    # the table's clusters for some memories and was rightly refused as not at a grounded place
     kitchen = FakeKitchen({"milk": TABLE, "beer": FRIDGE, "bread": TABLE + [0.2, 0.0, 0.0],
-                           "cup": TABLE + [-0.2, 0.1, 0.0]})
+                           "cup": TABLE + [-0.1, 0.1, 0.0]})
     executive = kitchen_executive(kitchen.table(), memory, CommonSense.table_i())
     grounding = executive.grounding()
     seen = {s.label: s.mean for s in kitchen.seen()}
