@@ -15,11 +15,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pytransform3d.rotations as pr
 from numpy.typing import NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
+from ._grippers import choose_grasp, measure_gripper, pot_handle_parts
 from ._scoring import EpisodeTrace
 from ._skills import (
     DemonstratedMove,
@@ -97,7 +97,7 @@ class LiftSkill:
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
         start = pose_measurement(m).position
-        grasps = _grasp_poses(m, start)
+        grasps = _grasp_poses(plant, start)
         above = grasps.copy()
         above[:, 2] += p.approach_m
         reach = np.stack([self._reach.generalise(start[i], above[i]) for i in range(2)], axis=1)
@@ -140,20 +140,12 @@ def _demo_lift(p: LiftParameters, dt: float) -> NDArray[np.float64]:
     return poses
 
 
-def _grasp_poses(m: Measurement, start: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Each arm's grasp pose on its handle (arm i takes handle i): the tool (grip site) at the
-    handle, pointing down, its fingers closing across the handle bar (along the pot's y axis),
-    turned the way nearer to the arm's start orientation."""
-    pot = pr.matrix_from_quaternion(m.extra["object_orientation"])
+def _grasp_poses(plant: Any, start: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each arm's grasp pose on its handle (arm i takes handle i), from its gripper's pads
+    measured in the live model: the first part of the handle the gripper can hold (the bar,
+    else the U's two side bars from outside), the tool pointing down, the pads closing across
+    that part with their midpoint on its centre, the fingers the way round nearer the arm's
+    start orientation. A gripper that can hold no part raises :class:`GraspGeometryError`."""
     down = np.array([0.0, 0.0, -1.0])
-    poses = np.empty((2, 7))
-    for arm in range(2):
-        handle = m.extra["sites"][f"pot/handle{arm}"][:3]
-        across = pot[:, 1] - np.dot(pot[:, 1], down) * down
-        across /= np.linalg.norm(across)
-        start_x = pr.matrix_from_quaternion(start[arm, 3:])[:, 0]
-        if np.dot(across, start_x) < 0.0:
-            across = -across
-        rotation = np.column_stack([across, np.cross(down, across), down])
-        poses[arm] = np.concatenate([handle, pr.quaternion_from_matrix(rotation)])
-    return poses
+    return np.stack([choose_grasp(measure_gripper(plant, arm), pot_handle_parts(plant, arm),
+                                  down, start[arm, 3:]).pose for arm in range(2)])

@@ -1,0 +1,355 @@
+"""Grasp geometry of a robosuite gripper, measured from the live model, and a grasp chosen from it.
+
+:func:`measure_gripper` closes a gripper in a scratch copy of the simulation (every joint but
+the gripper's pinned where it is, the live episode untouched) and reads its finger pads in the
+tool (grip site) frame along the way: the axis from one pad to the other, the gap between the
+pads' inner faces, from open to where the fingers stop, and the pads' centre at every gap (the
+fingers of a linkage gripper, the Robotiq's, swing up as they close). :func:`choose_grasp`
+picks the first part of an object whose width the gripper can close on, and the tool offset
+that puts the pads' centre, at that width, on the part's centre; a gripper that can hold no
+part is refused with :class:`GraspGeometryError` naming it, its closing range and the parts.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+from weakref import WeakKeyDictionary
+
+import numpy as np
+import pytransform3d.rotations as pr
+from numpy.typing import NDArray
+
+from ..._errors import InvalidInputError
+
+__all__ = ["GraspChoice", "GraspGeometryError", "GraspPart", "GripperGeometry", "choose_grasp",
+           "measure_gripper", "pot_handle_parts"]
+
+_SETTLE_S = 0.5          # after its commands reach their end, the fingers are given this, s
+_MAX_PERIODS = 1000      # bound on the periods a gripper's commands take to reach their end
+_SQUEEZE_M = 0.004       # the pads must be able to close this far past a part's faces, m
+_CLEARANCE_M = 0.01      # and open this much wider than the part, m
+
+
+_MEASURED: WeakKeyDictionary[Any, GripperGeometry] = WeakKeyDictionary()
+
+
+class GraspGeometryError(InvalidInputError):
+    """A gripper cannot hold any part of an object offered to it."""
+
+
+@dataclass(frozen=True)
+class GripperGeometry:
+    """A parallel (or three-finger) gripper's pads, measured in its tool (grip site) frame.
+
+    Attributes
+    ----------
+    gripper : str
+        robosuite's gripper class, e.g. ``"Robotiq85Gripper"``.
+    pad_axis : ndarray (3,)
+        Unit vector in the tool frame from the left pad(s) to the right pad(s), open.
+    widths_m : ndarray (n,)
+        The gap between the pads' inner faces along ``pad_axis`` while closing in free space,
+        from open (first) to where the fingers stopped (last), m.
+    centres_m : ndarray (n, 3)
+        The midpoint between the pads' inner faces at each of ``widths_m``, tool frame, m
+        (z along the tool's approach: positive beyond the grip site).
+    pad_height_m : float
+        The pads' extent along the tool's z axis (the smallest of the pads'), m.
+    """
+
+    gripper: str
+    pad_axis: NDArray[np.float64]
+    widths_m: NDArray[np.float64]
+    centres_m: NDArray[np.float64]
+    pad_height_m: float
+
+    @property
+    def open_width_m(self) -> float:
+        """The gap between the pads' faces open, m."""
+        return float(self.widths_m[0])
+
+    @property
+    def closed_width_m(self) -> float:
+        """The gap between the pads' faces closed on nothing, m."""
+        return float(self.widths_m[-1])
+
+    def centre_at(self, width_m: float) -> NDArray[np.float64]:
+        """The pads' midpoint (3,) in the tool frame when their faces are ``width_m`` apart, m
+        (interpolated along the measured closing)."""
+        order = np.argsort(self.widths_m)
+        widths = self.widths_m[order]
+        return np.array([np.interp(width_m, widths, self.centres_m[order, k])
+                         for k in range(3)])
+
+
+@dataclass(frozen=True)
+class GraspPart:
+    """A part of an object a gripper may close on, world frame.
+
+    Attributes
+    ----------
+    name : str
+        What it is, e.g. ``"handle bar"``.
+    width_m : float
+        Its width across the pads, m.
+    centre : ndarray (3,)
+        The point the pads' midpoint goes to, m.
+    closing : ndarray (3,)
+        Unit vector the pads close along (either sign).
+    """
+
+    name: str
+    width_m: float
+    centre: NDArray[np.float64]
+    closing: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GraspChoice:
+    """The part a gripper takes and its tool pose there.
+
+    Attributes
+    ----------
+    part : GraspPart
+        The part chosen.
+    pose : ndarray (7,)
+        The tool (grip site) pose, position m and unit quaternion (qw, qx, qy, qz), world
+        frame: pointing along the approach, the pads closing along ``part.closing``, their
+        midpoint at the part's width on ``part.centre``.
+    """
+
+    part: GraspPart
+    pose: NDArray[np.float64]
+
+
+def measure_gripper(plant: Any, arm: int) -> GripperGeometry:
+    """The pad geometry of arm ``arm``'s gripper on ``plant`` (a :class:`~comotion.sim.
+    robosuite.RobosuitePlant` after a reset), measured in a scratch copy of the simulation:
+    the gripper told to open until it is open, then to close (its own commands, period by
+    period, as robosuite's controller sends them) until it stops; the plant's state is not
+    changed. Measured once per gripper (the result is kept with robosuite's gripper model).
+
+    Raises
+    ------
+    InvalidInputError
+        For an arm index outside the plant's arms, or a gripper without finger pads (robosuite's
+        null gripper of TwoArmPegInHole).
+    """
+    if not isinstance(arm, (int, np.integer)) or not 0 <= arm < len(plant.env.robots):
+        raise InvalidInputError(
+            f"arm must be an arm index 0 to {len(plant.env.robots) - 1}, got {arm!r}")
+    gripper = plant.env.robots[arm].gripper["right"]
+    known = _MEASURED.get(gripper)
+    if known is None:
+        known = _MEASURED[gripper] = _measure(plant, plant.env.robots[arm])
+    return known
+
+
+def _measure(plant: Any, robot: Any) -> GripperGeometry:
+    import mujoco  # robosuite's own (the plant exists, so it is importable)
+
+    gripper = robot.gripper["right"]
+    name = type(gripper).__name__
+    model = plant.model
+    pads = _pad_geoms(model, gripper, name)
+    data = mujoco.MjData(model)
+    mujoco.mj_copyData(data, model, plant.data)
+    pinned_q, pinned_v = _pinned(model, [model.joint(j).id for j in gripper.joints])
+    q0 = data.qpos.copy()
+    actuators = robot._ref_joint_gripper_actuator_indexes["right"]
+    site = robot.eef_site_id["right"]
+    substeps = max(1, int(round(plant.dt / model.opt.timestep)))
+    data.ctrl[:] = 0.0
+    scratch = copy.copy(gripper)  # format_action keeps state in some grippers
+    axis = None
+    samples = []
+    for command in (-1.0, 1.0):
+        for _ in range(_periods(scratch, command) + int(np.ceil(_SETTLE_S / plant.dt))):
+            data.ctrl[actuators] = _control(model, scratch, actuators, command)
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+                data.qpos[pinned_q] = q0[pinned_q]
+                data.qvel[pinned_v] = 0.0
+            mujoco.mj_forward(model, data)
+            if command > 0.0:
+                samples.append(_sample(model, data, site, pads, axis))
+        if axis is None:
+            axis = _axis(data, site, pads)
+            samples.append(_sample(model, data, site, pads, axis))
+    widths = np.array([s[0] for s in samples])
+    centres = np.array([s[1] for s in samples])
+    z = data.site_xmat[site].reshape(3, 3)[:, 2]
+    height = 2.0 * min(_extent(model, data, g, z) for side in pads for g in side)
+    return GripperGeometry(name, axis, widths, centres, float(height))
+
+
+def choose_grasp(geometry: GripperGeometry, parts: tuple[GraspPart, ...] | list[GraspPart],
+                 approach: NDArray[np.float64], current: NDArray[np.float64]) -> GraspChoice:
+    """The first of ``parts`` the gripper can hold (its pads open at least 1 cm wider than the
+    part and close at least 4 mm narrower) and the tool pose that grasps it: the tool's z axis
+    along ``approach`` (3,), the pads closing along the part's ``closing``, the fingers the way
+    round nearer the ``current`` tool orientation (unit quaternion (4,)), the pads' midpoint at
+    the part's width on its centre (so the pads, not the fingertips, meet it).
+
+    Raises
+    ------
+    GraspGeometryError
+        When it can hold none of them: the message names the gripper, its open and closed
+        widths and every part's width.
+    InvalidInputError
+        For no parts, a part of non-positive width or a closing direction along ``approach``.
+    """
+    if not parts:
+        raise InvalidInputError("parts must name at least one part to grasp")
+    z = np.asarray(approach, dtype=float) / np.linalg.norm(approach)
+    for part in parts:
+        if not np.isfinite(part.width_m) or part.width_m <= 0.0:
+            raise InvalidInputError(
+                f"part {part.name!r} must have a positive width, got {part.width_m!r} m")
+        if np.linalg.norm(np.cross(z, part.closing)) < 0.5:
+            raise InvalidInputError(
+                f"part {part.name!r} closes along {np.round(part.closing, 3).tolist()}, within "
+                f"30 degrees of the approach {np.round(z, 3).tolist()}")
+    for part in parts:
+        if (geometry.closed_width_m <= part.width_m - _SQUEEZE_M
+                and geometry.open_width_m >= part.width_m + _CLEARANCE_M):
+            rotation = _rotation(geometry.pad_axis, z, part.closing,
+                                 pr.matrix_from_quaternion(current))
+            position = part.centre - rotation @ geometry.centre_at(part.width_m)
+            return GraspChoice(part, np.concatenate([position,
+                                                     pr.quaternion_from_matrix(rotation)]))
+    offered = ", ".join(f"{p.name} {1000 * p.width_m:.1f} mm" for p in parts)
+    raise GraspGeometryError(
+        f"the {geometry.gripper} cannot hold any part offered: its pads open to "
+        f"{1000 * geometry.open_width_m:.1f} mm and close to {1000 * geometry.closed_width_m:.1f}"
+        f" mm (a part must be at least {1000 * _SQUEEZE_M:.0f} mm wider than closed and "
+        f"{1000 * _CLEARANCE_M:.0f} mm narrower than open); offered: {offered}")
+
+
+def pot_handle_parts(plant: Any, handle: int) -> list[GraspPart]:
+    """The parts of TwoArmLift's pot handle ``handle`` (0 or 1) a gripper may close on, read
+    from the live model's geoms, pointing down onto them: the bar (across its thinner
+    horizontal side), then the U's two side bars together, from outside."""
+    model, data = plant.model, plant.data
+    names = getattr(plant.env.pot, f"handle{handle}_geoms")
+    bar = model.geom(next(n for n in names if n.endswith("_c"))).id
+    sides = [model.geom(n).id for n in names if not n.endswith("_c")]
+    axes = data.geom_xmat[bar].reshape(3, 3)
+    horizontal = [k for k in range(3) if abs(axes[2, k]) < 0.5]
+    k = min(horizontal, key=lambda k: model.geom_size[bar, k])
+    parts = [GraspPart("handle bar", 2.0 * float(model.geom_size[bar, k]),
+                       data.geom_xpos[bar].copy(), axes[:, k].copy())]
+    across = data.geom_xpos[sides[1]] - data.geom_xpos[sides[0]]
+    closing = across / np.linalg.norm(across)
+    width = (float(np.linalg.norm(across)) + _extent(model, data, sides[0], closing)
+             + _extent(model, data, sides[1], closing))
+    parts.append(GraspPart("handle's side bars, from outside", width,
+                           0.5 * (data.geom_xpos[sides[0]] + data.geom_xpos[sides[1]]),
+                           closing))
+    return parts
+
+
+def _rotation(pad_axis: NDArray[np.float64], approach: NDArray[np.float64],
+              closing: NDArray[np.float64], current: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The tool rotation (world from tool) whose z axis is ``approach`` and whose pad axis
+    (tool frame) lies along +-``closing`` (made perpendicular to ``approach``), the sign whose
+    rotation is nearer ``current``."""
+    x = closing - (closing @ approach) * approach
+    x /= np.linalg.norm(x)
+    f = pad_axis - pad_axis[2] * np.array([0.0, 0.0, 1.0])
+    f /= np.linalg.norm(f)
+    tool = np.column_stack([f, np.cross([0.0, 0.0, 1.0], f), [0.0, 0.0, 1.0]])
+    options = []
+    for sign in (1.0, -1.0):
+        world = np.column_stack([sign * x, np.cross(approach, sign * x), approach])
+        options.append(world @ tool.T)
+    turns = [np.trace(current.T @ r) for r in options]  # larger trace: the smaller angle
+    return options[int(np.argmax(turns))]
+
+
+# -- the measurement's parts --------------------------------------------------------------------
+def _pad_geoms(model: Any, gripper: Any, name: str) -> tuple[list[int], list[int]]:
+    """The ids of the left and the right pad geoms (robosuite's grasp check's two groups)."""
+    groups = gripper.important_geoms
+    sides = [groups.get(side, []) for side in ("left_fingerpad", "right_fingerpad")]
+    if not sides[0] or not sides[1]:
+        raise InvalidInputError(f"the {name} has no finger pads to grasp with")
+    return tuple([model.geom(g).id for g in side] for side in sides)  # type: ignore[return-value]
+
+
+def _pinned(model: Any, free: list[int]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The qpos and qvel addresses of every joint not in ``free``."""
+    q, v = [], []
+    sizes = {0: (7, 6), 1: (4, 3), 2: (1, 1), 3: (1, 1)}  # free, ball, slide, hinge
+    for j in range(model.njnt):
+        if j in free:
+            continue
+        nq, nv = sizes[int(model.jnt_type[j])]
+        q += range(model.jnt_qposadr[j], model.jnt_qposadr[j] + nq)
+        v += range(model.jnt_dofadr[j], model.jnt_dofadr[j] + nv)
+    return np.array(q, dtype=np.int64), np.array(v, dtype=np.int64)
+
+
+def _periods(gripper: Any, command: float) -> int:
+    """How many control periods the gripper's commands take to get from one end to the other
+    when told ``command`` (-1 open, +1 close) each period (robosuite ramps some grippers)."""
+    scratch = copy.copy(gripper)
+    action = np.full(gripper.dof, -command)
+    for _ in range(_MAX_PERIODS):
+        scratch.format_action(action)
+    last = np.asarray(scratch.format_action(action), dtype=float)
+    for n in range(1, _MAX_PERIODS + 1):
+        now = np.asarray(scratch.format_action(np.full(gripper.dof, command)), dtype=float)
+        if n > 1 and np.array_equal(now, last):
+            return n - 1
+        last = now
+    return _MAX_PERIODS
+
+
+def _control(model: Any, gripper: Any, actuators: list[int], command: float
+             ) -> NDArray[np.float64]:
+    """The actuator controls of one period's command (-1 open, +1 close): the gripper's own
+    ``format_action``, scaled to the actuators' control ranges as robosuite's gripper
+    controller does."""
+    formatted = np.asarray(gripper.format_action(np.full(gripper.dof, command)), dtype=float)
+    ranges = model.actuator_ctrlrange[actuators]
+    return 0.5 * (ranges[:, 1] + ranges[:, 0]) + 0.5 * (ranges[:, 1] - ranges[:, 0]) * formatted
+
+
+def _extent(model: Any, data: Any, geom: int, direction: NDArray[np.float64]) -> float:
+    """Half the extent of a geom's bounding box along a world ``direction`` (unit), m."""
+    half = model.geom_aabb[geom, 3:]
+    rotation = data.geom_xmat[geom].reshape(3, 3)
+    return float(np.sum(np.abs(rotation.T @ direction) * half))
+
+
+def _aabb_centre(model: Any, data: Any, geom: int) -> NDArray[np.float64]:
+    """The world position of a geom's bounding-box centre, m."""
+    return data.geom_xpos[geom] + data.geom_xmat[geom].reshape(3, 3) @ model.geom_aabb[geom, :3]
+
+
+def _axis(data: Any, site: int, pads: tuple[list[int], list[int]]) -> NDArray[np.float64]:
+    """The unit vector, tool frame, from the left pads' mean position to the right pads'."""
+    left, right = (np.mean([data.geom_xpos[g] for g in side], axis=0) for side in pads)
+    axis = data.site_xmat[site].reshape(3, 3).T @ (right - left)
+    return axis / np.linalg.norm(axis)
+
+
+def _sample(model: Any, data: Any, site: int, pads: tuple[list[int], list[int]],
+            axis: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+    """The gap between the pads' inner faces along ``axis`` (m) and its midpoint (3,), tool
+    frame."""
+    rotation = data.site_xmat[site].reshape(3, 3)
+    world_axis = rotation @ axis
+    origin = data.site_xpos[site]
+    faces = []
+    for side, sign in zip(pads, (1.0, -1.0), strict=True):
+        points = []
+        for g in side:
+            centre = _aabb_centre(model, data, g)
+            points.append(centre + sign * _extent(model, data, g, world_axis) * world_axis)
+        faces.append(np.mean(points, axis=0))
+    width = float((faces[1] - faces[0]) @ world_axis)
+    return width, rotation.T @ (0.5 * (faces[0] + faces[1]) - origin)
