@@ -6,11 +6,23 @@
 :class:`comotion.sim.robosuite.RobosuitePlant` and scores them (:func:`score_episode`: success,
 reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The shared
 parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
-skills. Nothing here imports robosuite: the plant does, when it is made.
+skills; :func:`measure_gripper` measures a gripper's pads in the live model and
+:func:`choose_grasp` picks the part of an object it can hold. Nothing here imports
+robosuite: the plant does, when it is made.
 """
 
 from ._contact import HeldObjectWrenches, contact_wrench
 from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
+from ._grippers import (
+    GraspChoice,
+    GraspGeometryError,
+    GraspPart,
+    GripperGeometry,
+    choose_grasp,
+    measure_gripper,
+    pad_gap,
+    pot_handle_parts,
+)
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._lift import LiftParameters, LiftSkill, lift_skill
 from ._media import EpisodeFilm, write_run
@@ -49,6 +61,10 @@ __all__ = [
     "EpisodeScore",
     "EpisodeSkill",
     "EpisodeTrace",
+    "GraspChoice",
+    "GraspGeometryError",
+    "GraspPart",
+    "GripperGeometry",
     "HandoverParameters",
     "HandoverSkill",
     "HeldObjectWrenches",
@@ -64,15 +80,19 @@ __all__ = [
     "SkillConfig",
     "UnreachableGoalError",
     "check_reachable",
+    "choose_grasp",
     "contact_wrench",
     "handover_skill",
     "internal_force",
     "learning_curve",
     "lift_skill",
     "make_skill",
+    "measure_gripper",
     "minimum_jerk",
+    "pad_gap",
     "peg_in_hole_skill",
     "pose_measurement",
+    "pot_handle_parts",
     "relative_pose_error",
     "run_episodes",
     "score_episode",

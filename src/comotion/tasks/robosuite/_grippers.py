@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from ..._errors import InvalidInputError
 
 __all__ = ["GraspChoice", "GraspGeometryError", "GraspPart", "GripperGeometry", "choose_grasp",
-           "measure_gripper", "pot_handle_parts"]
+           "measure_gripper", "pad_gap", "pot_handle_parts"]
 
 _SETTLE_S = 0.5          # after its commands reach their end, the fingers are given this, s
 _MAX_PERIODS = 1000      # bound on the periods a gripper's commands take to reach their end
@@ -183,6 +183,15 @@ def _measure(plant: Any, robot: Any) -> GripperGeometry:
     z = data.site_xmat[site].reshape(3, 3)[:, 2]
     height = 2.0 * min(_extent(model, data, g, z) for side in pads for g in side)
     return GripperGeometry(name, axis, widths, centres, float(height))
+
+
+def pad_gap(plant: Any, arm: int) -> float:
+    """The gap between arm ``arm``'s pads' inner faces now, m, along its measured pad axis."""
+    geometry = measure_gripper(plant, arm)
+    robot = plant.env.robots[arm]
+    pads = _pad_geoms(plant.model, robot.gripper["right"], geometry.gripper)
+    return _sample(plant.model, plant.data, robot.eef_site_id["right"], pads,
+                   geometry.pad_axis)[0]
 
 
 def choose_grasp(geometry: GripperGeometry, parts: tuple[GraspPart, ...] | list[GraspPart],
