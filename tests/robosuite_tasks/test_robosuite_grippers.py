@@ -50,6 +50,8 @@ def test_two_grippers_measured_from_the_live_model_without_moving_it(plant):
     assert -0.005 < panda.centres_m[0, 2] < 0.0
     assert -0.035 < robotiq.centres_m[0, 2] < -0.025
     assert 0.005 < robotiq.centres_m[-1, 2] - robotiq.centres_m[0, 2] < 0.012
+    # robosuite ramps both grippers' commands from open to closed over 10 periods
+    assert (robotiq.closing_periods, panda.closing_periods) == (10, 10)
     assert measure_gripper(plant, 0) is robotiq  # measured once per gripper
 
 

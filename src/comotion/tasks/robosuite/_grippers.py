@@ -57,6 +57,9 @@ class GripperGeometry:
         (z along the tool's approach: positive beyond the grip site).
     pad_height_m : float
         The pads' extent along the tool's z axis (the smallest of the pads'), m.
+    closing_periods : int
+        Control periods robosuite's commands take from open to closed (it ramps some grippers'
+        commands: a grasp must be held at least this long, plus the fingers' travel).
     """
 
     gripper: str
@@ -64,6 +67,7 @@ class GripperGeometry:
     widths_m: NDArray[np.float64]
     centres_m: NDArray[np.float64]
     pad_height_m: float
+    closing_periods: int = 1
 
     @property
     def open_width_m(self) -> float:
@@ -182,7 +186,7 @@ def _measure(plant: Any, robot: Any) -> GripperGeometry:
     centres = np.array([s[1] for s in samples])
     z = data.site_xmat[site].reshape(3, 3)[:, 2]
     height = 2.0 * min(_extent(model, data, g, z) for side in pads for g in side)
-    return GripperGeometry(name, axis, widths, centres, float(height))
+    return GripperGeometry(name, axis, widths, centres, float(height), _periods(gripper, 1.0))
 
 
 def pad_gap(plant: Any, arm: int) -> float:
