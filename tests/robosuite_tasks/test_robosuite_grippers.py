@@ -110,3 +110,22 @@ def test_an_iiwa_beside_a_panda_lifts_the_pot_its_pads_on_the_bar(plant):
     assert max(seen["off_bar"]) < 0.01
     assert trace.success
     assert tilt_deg(trace.object_poses[:, 3:]).max() < 30.0
+
+
+def test_the_lift_refuses_a_ur5e_whose_robotiq_85_stops_wider_than_the_bar():
+    plant = RobosuitePlant("TwoArmLift", ("UR5e", "Panda"), seed=1)
+    try:
+        plant.new_episode()
+        robotiq = measure_gripper(plant, 0)
+        # robosuite's Robotiq 85 model: its own links collide 55 mm apart
+        assert 0.100 < robotiq.open_width_m < 0.110 and 0.050 < robotiq.closed_width_m < 0.060
+        with pytest.raises(GraspGeometryError) as error:
+            LiftSkill("ilc", plant.dt).run_episode(plant)
+        assert str(error.value).startswith(
+            f"the Robotiq85Gripper cannot hold any part offered: its pads open to "
+            f"{1000 * robotiq.open_width_m:.1f} mm and close to "
+            f"{1000 * robotiq.closed_width_m:.1f} mm")
+        assert str(error.value).endswith(
+            "offered: handle bar 20.0 mm, handle's side bars, from outside 110.0 mm")
+    finally:
+        plant.close()

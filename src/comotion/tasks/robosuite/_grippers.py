@@ -13,6 +13,7 @@ part is refused with :class:`GraspGeometryError` naming it, its closing range an
 from __future__ import annotations
 
 import copy
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 from weakref import WeakKeyDictionary
@@ -22,6 +23,7 @@ import pytransform3d.rotations as pr
 from numpy.typing import NDArray
 
 from ..._errors import InvalidInputError
+from ...validation import check_array
 
 __all__ = ["GraspChoice", "GraspGeometryError", "GraspPart", "GripperGeometry", "choose_grasp",
            "measure_gripper", "pad_gap", "pot_handle_parts"]
@@ -152,41 +154,55 @@ def measure_gripper(plant: Any, arm: int) -> GripperGeometry:
 
 
 def _measure(plant: Any, robot: Any) -> GripperGeometry:
+    """Open, then close, ``robot``'s gripper in a scratch copy of the plant's simulation."""
     import mujoco  # robosuite's own (the plant exists, so it is importable)
 
     gripper = robot.gripper["right"]
-    name = type(gripper).__name__
     model = plant.model
-    pads = _pad_geoms(model, gripper, name)
+    pads = _pad_geoms(model, gripper, type(gripper).__name__)
     data = mujoco.MjData(model)
     mujoco.mj_copyData(data, model, plant.data)
-    pinned_q, pinned_v = _pinned(model, [model.joint(j).id for j in gripper.joints])
-    q0 = data.qpos.copy()
-    actuators = robot._ref_joint_gripper_actuator_indexes["right"]
     site = robot.eef_site_id["right"]
-    substeps = max(1, int(round(plant.dt / model.opt.timestep)))
-    data.ctrl[:] = 0.0
-    scratch = copy.copy(gripper)  # format_action keeps state in some grippers
-    axis = None
-    samples = []
-    for command in (-1.0, 1.0):
-        for _ in range(_periods(scratch, command) + int(np.ceil(_SETTLE_S / plant.dt))):
-            data.ctrl[actuators] = _control(model, scratch, actuators, command)
-            for _ in range(substeps):
-                mujoco.mj_step(model, data)
-                data.qpos[pinned_q] = q0[pinned_q]
-                data.qvel[pinned_v] = 0.0
-            mujoco.mj_forward(model, data)
-            if command > 0.0:
-                samples.append(_sample(model, data, site, pads, axis))
-        if axis is None:
-            axis = _axis(data, site, pads)
-            samples.append(_sample(model, data, site, pads, axis))
-    widths = np.array([s[0] for s in samples])
-    centres = np.array([s[1] for s in samples])
+    drive = _Drive(mujoco, model, data, robot, plant.dt)
+    for _ in drive.periods(-1.0):
+        pass
+    axis = _axis(data, site, pads)
+    samples = [_sample(model, data, site, pads, axis)]
+    samples += [_sample(model, data, site, pads, axis) for _ in drive.periods(1.0)]
     z = data.site_xmat[site].reshape(3, 3)[:, 2]
     height = 2.0 * min(_extent(model, data, g, z) for side in pads for g in side)
-    return GripperGeometry(name, axis, widths, centres, float(height), _periods(gripper, 1.0))
+    return GripperGeometry(type(gripper).__name__, axis, np.array([s[0] for s in samples]),
+                           np.array([s[1] for s in samples]), float(height),
+                           _periods(gripper, 1.0))
+
+
+class _Drive:
+    """A scratch simulation driven period by period with the gripper's own commands, every
+    joint but the gripper's pinned where it started."""
+
+    def __init__(self, mujoco: Any, model: Any, data: Any, robot: Any, dt: float) -> None:
+        self._mujoco, self._model, self._data, self._dt = mujoco, model, data, dt
+        self._gripper = copy.copy(robot.gripper["right"])  # format_action keeps state
+        self._actuators = robot._ref_joint_gripper_actuator_indexes["right"]
+        self._pinned = _pinned(model, [model.joint(j).id for j in self._gripper.joints])
+        self._q0 = data.qpos.copy()
+        self._substeps = max(1, int(round(dt / model.opt.timestep)))
+        data.ctrl[:] = 0.0
+
+    def periods(self, command: float) -> Iterator[None]:
+        """Tell the gripper ``command`` (-1 open, +1 close) each period until its commands
+        reach their end and ``_SETTLE_S`` more; yields after each period (forward computed)."""
+        q, v = self._pinned
+        n = _periods(self._gripper, command) + int(np.ceil(_SETTLE_S / self._dt))
+        for _ in range(n):
+            self._data.ctrl[self._actuators] = _control(self._model, self._gripper,
+                                                        self._actuators, command)
+            for _ in range(self._substeps):
+                self._mujoco.mj_step(self._model, self._data)
+                self._data.qpos[q] = self._q0[q]
+                self._data.qvel[v] = 0.0
+            self._mujoco.mj_forward(self._model, self._data)
+            yield
 
 
 def pad_gap(plant: Any, arm: int) -> float:
@@ -212,11 +228,18 @@ def choose_grasp(geometry: GripperGeometry, parts: tuple[GraspPart, ...] | list[
         When it can hold none of them: the message names the gripper, its open and closed
         widths and every part's width.
     InvalidInputError
-        For no parts, a part of non-positive width or a closing direction along ``approach``.
+        For no parts, a part of non-positive width, a closing direction within 30 degrees of
+        ``approach``, or a misshapen or zero ``approach`` or ``current``.
     """
     if not parts:
         raise InvalidInputError("parts must name at least one part to grasp")
-    z = np.asarray(approach, dtype=float) / np.linalg.norm(approach)
+    approach = check_array("approach", approach, shape=(3,))
+    current = check_array("current", current, shape=(4,))
+    if np.linalg.norm(approach) < 1e-9 or np.linalg.norm(current) < 1e-9:
+        raise InvalidInputError("approach and current must be non-zero (a direction and a "
+                                "unit quaternion)")
+    current = current / np.linalg.norm(current)
+    z = approach / np.linalg.norm(approach)
     for part in parts:
         if not np.isfinite(part.width_m) or part.width_m <= 0.0:
             raise InvalidInputError(
