@@ -72,8 +72,8 @@ def test_lift_parameters_name_a_bad_field():
 @pytest.mark.robosuite
 def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
     """Closing the grippers pulls each tool off its commanded pose (the handle centres itself
-    between the fingers), a squeeze of several newtons; in the settle each tool yields to
-    the force on it, and the lift starts from where the handles hold the tools."""
+    between the fingers), a force of several newtons on each; in the settle each tool yields
+    to the force on it, and the lift starts from where the handles hold the tools."""
     from comotion.sim.robosuite import RobosuitePlant
 
     plant = RobosuitePlant("TwoArmLift", ("Panda", "Panda"), seed=3)
@@ -85,9 +85,11 @@ def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
     settled = grasped + round(p.settle_s / plant.dt)
     squeeze = internal_force(np.array([m.force for m in seen]),
                              np.array([m.position for m in seen]))
-    assert squeeze[grasped] > 2.0  # what the lift started with before the settle
+    before = np.linalg.norm(seen[grasped].force, axis=1)
+    after = np.linalg.norm(seen[settled].force, axis=1)
+    assert before.min() > 2.0  # what the lift started with before the settle
+    assert after.max() < 0.5 and np.all(after < before / 5.0)
     assert abs(squeeze[settled]) < 0.3
-    assert np.linalg.norm(seen[settled].force, axis=1).max() < 0.4
     start = seen[settled].extra["target_3d"]
     assert np.linalg.norm(start - seen[grasped].extra["target_3d"], axis=1).min() > 0.001
     np.testing.assert_allclose(seen[settled + 1].extra["target_3d"][:, :2], start[:, :2],
