@@ -79,23 +79,27 @@ demo: $(ENV_STAMP) $(RS_STAMP)
 	$(BIN)/comotion reproduce --quick --out comotion-report
 	@echo "report: $(CURDIR)/comotion-report/report.html"
 
+# Two workers: --dist loadgroup keeps every test of one experiment's quick record on one worker
+# (tests/experiments/conftest.py), so the record is made once; tests marked slow start first.
+XDIST := -n 2 --dist loadgroup
+
 test: $(ENV_STAMP) $(RS_STAMP)
-	$(BIN)/python -m pytest -n 2 -q
-	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest -n 2 -q tests/robosuite_tasks tests/test_lock.py \
+	$(BIN)/python -m pytest $(XDIST) -q
+	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest $(XDIST) -q tests/robosuite_tasks tests/test_lock.py \
 		tests/experiments/test_measured_unchanged.py
 
 test-latest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade --refresh -e ".[test,bench]"
 	.venv-latest/bin/comotion --version
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-latest/$(KERNEL_DIGEST) .venv-latest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-latest/$(KERNEL_DIGEST) .venv-latest/bin/python -m pytest $(XDIST) -q
 
 test-lowest: | $(UV)
 	$(UV) venv --quiet --allow-existing --python $(PYTHON) .venv-lowest
 	$(UV) pip install --quiet --python .venv-lowest/bin/python --resolution lowest-direct \
 		--reinstall -e ".[test]"
 	.venv-lowest/bin/comotion --version
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-lowest/$(KERNEL_DIGEST) .venv-lowest/bin/python -m pytest -n 2 -q
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-lowest/$(KERNEL_DIGEST) .venv-lowest/bin/python -m pytest $(XDIST) -q
 
 lock: | $(UV)
 	$(LOCK) --upgrade --extra test -o locks/test.txt

@@ -49,3 +49,10 @@ def pytest_terminal_summary(terminalreporter) -> None:
                                      if not changed else
                                      f"compared within tolerances, the environment differs: "
                                      f"{changed}"))
+
+
+def pytest_collection_modifyitems(items) -> None:
+    """The tests marked ``slow`` first (in their order), the rest after: the two xdist workers
+    of ``make test`` then start the long ones together and finish on short ones, instead of
+    one worker running a long test alone at the end."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

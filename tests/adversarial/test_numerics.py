@@ -19,6 +19,7 @@ from comotion.sim.ideal import IdealPlant
 
 
 # -- item 7: sub-steps from the stability bound ----------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])
 @pytest.mark.parametrize("dt", [0.05, 0.1, 0.2])
 def test_a_coarse_control_period_reaches_the_goal(integrator, dt):
@@ -175,6 +176,7 @@ def _fig7_learn(l: float, epochs: int = 40):
     return records, learner, messages
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("l", [3.0, 6.0])
 def test_fig7_at_a_high_gain_stops_as_diverged_and_warns(l):
     records, learner, messages = _fig7_learn(l)

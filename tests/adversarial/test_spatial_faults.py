@@ -64,6 +64,7 @@ def _scaled(variance, d, n=8, seed=0):
     return GaussianMixture(rng.uniform(0.5, 2.0, n), rng.normal(0, 1, (n, d)), cov)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("d", [3, 4])
 @pytest.mark.parametrize("variance", [1e150, 1e-6, 1.0])

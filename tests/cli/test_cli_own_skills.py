@@ -53,6 +53,7 @@ def write_reach_csv(path):
     return path
 
 
+@pytest.mark.slow
 def test_a_pose_csv_is_imitated_as_a_cartesian_dmp(capsys, tmp_path):
     source = write_pose_csv(tmp_path / "pose.csv")
     skill = tmp_path / "pose.json"

@@ -111,6 +111,7 @@ def test_temporal_scaling_traces_the_same_path_at_twice_the_time():
     assert angles(P2[::2, 3:], P1[:, 3:]).max() < 1e-7
 
 
+@pytest.mark.slow
 def test_unit_norm_to_1e_12_over_long_rollouts():
     T, Y = pose_demo()
     for integrator in ("euler", "rk4"):

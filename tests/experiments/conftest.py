@@ -14,6 +14,21 @@ def _quick_record(experiment_id: str) -> RunRecord:
     return run_experiment(experiment_id, quick=True)
 
 
+def pytest_collection_modifyitems(items) -> None:
+    """Every test of one experiment's quick record goes to one xdist worker (``make test``
+    runs ``--dist loadgroup``), so the record is made once, not once per worker: the
+    experiment is the ``experiment_id`` parameter or the ``quick_experiment`` mark."""
+    for item in items:
+        if "quick_record" not in item.fixturenames:
+            continue
+        ids = {mark.args[0] for mark in item.iter_markers("quick_experiment")}
+        callspec = getattr(item, "callspec", None)
+        if callspec is not None and "experiment_id" in callspec.params:
+            ids.add(callspec.params["experiment_id"])
+        for experiment_id in ids:
+            item.add_marker(pytest.mark.xdist_group(f"quick-{experiment_id}"))
+
+
 @pytest.fixture(autouse=True)
 def _close_figures():
     """Close the figures a test made by calling ``experiment.run`` directly (not via the runner)."""

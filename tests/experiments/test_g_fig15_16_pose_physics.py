@@ -9,6 +9,7 @@ from comotion.experiments import get_experiment, run_experiment
 
 
 @pytest.mark.slow
+@pytest.mark.quick_experiment("G-fig15-16-pose-physics")
 def test_full_pose_run_through_the_udp_loop(quick_record) -> None:
     record = quick_record("G-fig15-16-pose-physics")
     measured = record.metrics["measured"]

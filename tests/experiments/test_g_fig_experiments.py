@@ -4,8 +4,8 @@ G-fig17-18's forces do not match, and it says so."""
 import numpy as np
 import pytest
 
+from comotion.dmp import minimum_jerk
 from comotion.experiments import run_experiment
-from comotion.experiments._g_common import minimum_jerk
 
 IDS = ["G-fig1", "G-fig2", "G-fig5", "G-fig7", "G-fig12-13", "G-fig14", "G-fig15-16"]
 

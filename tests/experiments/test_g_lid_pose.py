@@ -16,6 +16,7 @@ def test_yaw_of_rotations_about_z(angle) -> None:
     assert yaw_deg(q) == pytest.approx(angle, abs=1e-9)
 
 
+@pytest.mark.quick_experiment("G-lid-pose")
 def test_the_follower_learns_to_turn_the_lid_and_the_torque_vanishes(quick_record) -> None:
     record = quick_record("G-lid-pose")
     measured = record.metrics["measured"]

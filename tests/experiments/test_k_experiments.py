@@ -27,6 +27,7 @@ def assert_k_fig1_learns_in_about_the_papers_8_trials(record):
     assert check["holds"] and check["measured"] == {"P and Q": max(counts)}
 
 
+@pytest.mark.quick_experiment("K-fig2")
 def test_k_fig2_avoids_and_swaps_roles_but_learns_far_faster_than_the_paper(quick_record):
     record = quick_record("K-fig2")
     measured = record.metrics["measured"]
@@ -46,6 +47,7 @@ def test_k_fig2_avoids_and_swaps_roles_but_learns_far_faster_than_the_paper(quic
     assert "geometry" in record.metrics["notes"]
 
 
+@pytest.mark.quick_experiment("K-fig3")
 def test_k_fig3_learns_and_avoids_but_not_on_every_axis_nor_in_the_papers_trials(quick_record):
     record = quick_record("K-fig3")
     checks = {c["name"]: c for c in record.metrics["checks"]}

@@ -13,6 +13,7 @@ def measured(**extra):
     return record
 
 
+@pytest.mark.slow
 def test_quick_k_stats_holds_and_is_the_same_on_1_and_2_workers():
     one = measured(overrides={"workers": 1})
     two = measured(overrides={"workers": 2})

@@ -156,7 +156,14 @@ def test_the_recorded_environment_names_every_result_dependency() -> None:
     assert set(RECORDED_ENVIRONMENT) == set(environment())
 
 
-@pytest.mark.parametrize("experiment_id", sorted(RECORDED))
+def _long(experiment_id: str) -> bool:
+    """Whether the quick run takes long (a simulation, or K-stats' many trials): marked
+    ``slow``, such runs start first under ``make test``."""
+    return simulated(experiment_id) or experiment_id == "K-stats"
+
+
+@pytest.mark.parametrize("experiment_id", [
+    pytest.param(i, marks=pytest.mark.slow) if _long(i) else i for i in sorted(RECORDED)])
 def test_quick_measured_values_are_unchanged(experiment_id: str, quick_record,
                                              record_property) -> None:
     record = quick_record(experiment_id)

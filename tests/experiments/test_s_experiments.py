@@ -1,5 +1,7 @@
 """S experiments in their quick form: measured values are computed and the checks are honest."""
 
+import pytest
+
 from comotion.experiments import get_experiment, run_experiment
 
 
@@ -34,6 +36,7 @@ def test_s_fig6_7_finds_two_clusters_and_orders_the_fridge_probabilities(tmp_pat
                   - control["p_fridge_given_table_cluster_mean"])
 
 
+@pytest.mark.quick_experiment("S-table2")
 def test_s_table2_recovers_the_planted_counts(quick_record):
     record = quick_record("S-table2")
     assert record.holds, record.metrics["checks"]
@@ -44,6 +47,7 @@ def test_s_table2_recovers_the_planted_counts(quick_record):
     assert set(measured["table_synthetic_corpus"]) == set(get_experiment("S-table2").reported)
 
 
+@pytest.mark.quick_experiment("S-plan")
 def test_s_plan_puts_the_milk_in_the_fridge(quick_record):
     record = quick_record("S-plan")
     assert record.holds, record.metrics["checks"]

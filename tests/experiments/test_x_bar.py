@@ -8,6 +8,8 @@ import pytest
 
 from comotion.experiments import get_experiment
 
+pytestmark = pytest.mark.quick_experiment("X-bar")
+
 
 @pytest.fixture(scope="module")
 def record(quick_record):

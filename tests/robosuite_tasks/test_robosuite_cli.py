@@ -10,6 +10,7 @@ from comotion.sim.robosuite import UNAVAILABLE_MESSAGE
 from comotion.tasks.robosuite import SKILLS
 
 
+@pytest.mark.slow
 @pytest.mark.robosuite
 def test_one_lift_episode_writes_rows_summary_key_frames_and_video(tmp_path, capsys):
     out = tmp_path / "run"

@@ -27,6 +27,7 @@ def test_check_plant_passes_on_two_pandas(lift):
     check_plant(lift)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("task", "robots", "configuration"), [
     ("TwoArmLift", ("Sawyer", "UR5e"), "opposed"),
     ("TwoArmPegInHole", ("Panda", "Panda"), "parallel"),

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from comotion._errors import InvalidInputError, UnknownNameError
+from comotion import InvalidInputError, UnknownNameError
 from comotion.sim.mujoco import ASSETS, MujocoPlant, load_scene
 
 GRAVITY = 9.81

@@ -316,6 +316,7 @@ def test_bad_arm_entries_are_refused(tmp_path: Path, extra: str, expected: str) 
     assert message.removeprefix(f"scene file '{scene}': ").startswith(expected)
 
 
+@pytest.mark.slow
 def test_inspect_prints_what_was_loaded(capsys: pytest.CaptureFixture[str],
                                         panda_scene: Path) -> None:
     assert main(["sim", "inspect", str(panda_scene), "--package-path", str(PANDA),

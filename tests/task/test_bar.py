@@ -53,6 +53,7 @@ def _bar_end(plant: MujocoPlant) -> tuple[float, float]:
     return float(mouth[1] - tip[1]), float(np.linalg.norm((tip - mouth)[[0, 2]]))
 
 
+@pytest.mark.slow
 def test_the_bar_ends_in_the_socket_released_and_at_rest(learned):
     episodes, runner = learned
     for episode in episodes:
@@ -72,6 +73,7 @@ def test_the_bar_ends_in_the_socket_released_and_at_rest(learned):
     assert np.all(np.abs(measurement.force[:, 2]) < 0.5)  # the arms carry none of its weight
 
 
+@pytest.mark.slow
 def test_the_ilc_lowers_the_internal_force_and_without_it_the_force_stays(learned, plant):
     episodes, _ = learned
     rms = [e.internal_rms for e in episodes]
@@ -89,6 +91,7 @@ def test_internal_force_is_the_bar_s_tension():
     assert internal_force(-force).tolist() == [-3.0]
 
 
+@pytest.mark.slow
 def test_force_guidance_inserts_with_a_fraction_of_the_force_of_position_control(plant):
     # the fixture 10 mm off after the look: beyond the 2.5 mm clearance, within the chamfer
     shifted = dict(fixture_shift=(0.010, 0.0, 0.0), max_replans=0)
@@ -179,6 +182,7 @@ def test_refusals_name_what_was_wrong():
                                 " couple, guided, learn_coupling, spread")
 
 
+@pytest.mark.slow
 def test_cli_lists_and_runs_the_bar_task(capsys, tmp_path):
     assert main(["task", "list"]) == 0
     listed = capsys.readouterr().out.splitlines()

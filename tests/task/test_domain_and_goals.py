@@ -53,7 +53,7 @@ def test_a_problem_is_solved_by_the_real_planner_and_its_plan_replays(items, tar
     assert set(goal) <= facts
 
 
-_PLAN_IN_A_PROCESS = """
+_PLAN = """
 from comotion.tasks.kitchen import kitchen_domain
 objects = {"item": ["milk", "cup", "tray"], "location": ["fridge", "table"],
            "hand": ["left", "right"], "person": ["partner"]}
@@ -64,11 +64,14 @@ print(kitchen_domain().solve(objects, init, goal))
 """
 
 
-def test_the_plan_is_the_same_whatever_the_process_string_hashing():
-    plans = set()
-    for seed in ("0", "1", "2"):
+@pytest.mark.slow
+def test_the_plan_is_the_same_whatever_the_process_string_hashing(capsys):
+    exec(_PLAN, {})  # this process's string hashing, and two others' below
+    plans = {capsys.readouterr().out}
+    ours = os.environ.get("PYTHONHASHSEED")
+    for seed in [s for s in ("0", "1", "2") if s != ours][:2]:
         env = {**os.environ, "PYTHONHASHSEED": seed}
-        done = subprocess.run([sys.executable, "-c", _PLAN_IN_A_PROCESS], env=env, timeout=120,
+        done = subprocess.run([sys.executable, "-c", _PLAN], env=env, timeout=120,
                               capture_output=True, text=True, check=True)
         plans.add(done.stdout)
     assert len(plans) == 1, plans

@@ -134,6 +134,7 @@ def test_recovery_after_the_person_moved_the_milk(episodes):
     assert any("re-plan" in line for line in result.log)
 
 
+@pytest.mark.slow
 def test_coupling_learning_lowers_the_interaction_force():
     runner = KitchenEpisodes(QUICK, np.random.default_rng(5))
     rms = [runner.run_episode(move_milk=False).wrench_rms for _ in range(3)]
@@ -149,6 +150,7 @@ def test_config_and_runner_validate_their_inputs():
         KitchenEpisodes(QUICK, np.random.default_rng(0), plant=object())
 
 
+@pytest.mark.slow
 def test_cli_runs_episodes_and_writes_them(capsys, tmp_path):
     assert main(["task", "run", "kitchen", "--episodes", "1", "--seed", "2",
                  "--out", str(tmp_path)]) == 0

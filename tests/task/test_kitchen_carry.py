@@ -47,6 +47,7 @@ def test_the_kitchen_picks_the_configured_carry_learner():
     assert isinstance(ilc, ILCCarry)
 
 
+@pytest.mark.slow
 def test_hebbian_carry_learns_to_yield_to_the_person_and_lowers_the_force():
     learned, runner = carries(QUICK, 3)
     passive, _ = carries(replace(QUICK, learn_coupling=False), 3)

@@ -31,6 +31,7 @@ def _video(data: bytes) -> np.ndarray:
             reader.close()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not gl_available(), reason=NO_GL_MESSAGE)
 def test_media_of_the_first_and_last_episode_decode_and_differ() -> None:
     episodes = list(TASK.episodes(2, 4, options=OPTIONS))

@@ -62,18 +62,40 @@ def test_an_unknown_task_names_the_installed_ones():
         f"task must be one of {', '.join(available_tasks())}, got 'workshop'")
 
 
+@pytest.mark.slow
+def comotion_each(*argvs: list[str]) -> list[tuple[int, str, str]]:
+    """Each of ``argvs`` through ``comotion``'s ``main`` in one fresh interpreter (it sees
+    newly installed packages; one start-up for all): its exit status, stdout and stderr (an
+    exception out of ``main`` fails the interpreter, and so the test)."""
+    code = ("import contextlib, io, json, sys\n"
+            "from comotion.cli import main\n"
+            "done = []\n"
+            "for argv in json.loads(sys.argv[1]):\n"
+            "    out, err = io.StringIO(), io.StringIO()\n"
+            "    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):\n"
+            "        status = main(argv)\n"
+            "    done.append([status, out.getvalue(), err.getvalue()])\n"
+            "print(json.dumps(done))\n")
+    run = subprocess.run([sys.executable, "-c", code, json.dumps(argvs)], capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    return [tuple(result) for result in json.loads(run.stdout)]
+
+
 def test_list_shows_the_example_package_beside_the_kitchen(sorting_installed):
-    done = comotion("task", "list")
-    assert done.returncode == 0, done.stderr
-    lines = done.stdout.splitlines()
+    (status, printed, err), (json_status, json_printed, _) = comotion_each(
+        ["task", "list"], ["task", "list", "--json"])
+    assert status == 0 and json_status == 0, err
+    lines = printed.splitlines()
     assert [line.split()[0] for line in lines[:2]] == ["bar", "kitchen"]
     sorting = [line for line in lines if line.split()[0] == "sorting"]
     assert sorting == ["sorting  fasteners sorted from a bench into a bin by one gripper whose"
                        " grasps slip"]
-    listed = json.loads(comotion("task", "list", "--json").stdout)
+    listed = json.loads(json_printed)
     assert {"kitchen", "sorting"} <= {row["name"] for row in listed["tasks"]}
 
 
+@pytest.mark.slow
 def test_the_example_package_runs_through_the_cli_with_its_media(sorting_installed, tmp_path):
     done = comotion("task", "run", "sorting", "--episodes", "3", "--seed", "1", "--out",
                     str(tmp_path), "--json")
@@ -96,20 +118,22 @@ def test_the_example_package_runs_through_the_cli_with_its_media(sorting_install
     assert json.loads((tmp_path / "episodes.json").read_text())["episodes"] == printed["episodes"]
 
 
+@pytest.mark.slow
 def test_the_example_package_takes_a_goal_and_its_options(sorting_installed):
-    done = comotion("task", "run", "sorting", "--goal", "(at wrench bin)", "--episodes", "1",
-                    "--set", "slip_probability=0.0")
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.splitlines()[0] == "episode 1: success (success), re-plans 0, 0 slip(s)"
-    bad = comotion("task", "run", "sorting", "--set", "slip_probability=often")
-    assert bad.returncode == 2
-    assert bad.stderr.strip() == (
+    done, bad, unknown = comotion_each(
+        ["task", "run", "sorting", "--goal", "(at wrench bin)", "--episodes", "1", "--set",
+         "slip_probability=0.0"],
+        ["task", "run", "sorting", "--set", "slip_probability=often"],
+        ["task", "run", "workshop"])
+    assert done[0] == 0, done[2]
+    assert done[1].splitlines()[0] == "episode 1: success (success), re-plans 0, 0 slip(s)"
+    assert bad[0] == 2
+    assert bad[2].strip() == (
         "comotion: error: option slip_probability must be a float, got 'often'")
-    unknown = comotion("task", "run", "workshop")
-    assert unknown.returncode == 2 and "Traceback" not in unknown.stderr
-    assert unknown.stderr.strip() == (
+    assert unknown[0] == 2 and "Traceback" not in unknown[2]
+    assert unknown[2].strip() == (
         f"comotion: error: task must be one of {', '.join(available_tasks())}, got 'workshop'")
-    assert "sorting" in unknown.stderr
+    assert "sorting" in unknown[2]
 
 
 def test_a_task_that_declares_badly_is_refused():
