@@ -54,5 +54,11 @@ def pytest_terminal_summary(terminalreporter) -> None:
 def pytest_collection_modifyitems(items) -> None:
     """The tests marked ``slow`` first (in their order), the rest after: the two xdist workers
     of ``make test`` then start the long ones together and finish on short ones, instead of
-    one worker running a long test alone at the end."""
-    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+    one worker running a long test alone at the end. Not those of a real-time loop over UDP
+    (marked ``network``): they keep their place, after the numba kernels their loops run have
+    been compiled (and cached) by the tests before them."""
+    def later(item) -> bool:
+        return item.get_closest_marker("slow") is None or (
+            item.get_closest_marker("network") is not None)
+
+    items.sort(key=later)

@@ -30,7 +30,6 @@ LIMITS = SafetyLimits(watchdog_s=0.2)
 FLOOD = "from comotion.robot import junk_flood; junk_flood({port}, {rate}, 30.0)"
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("rate", [60_000, 0], ids=["60k", "unlimited"])
 def test_a_flood_from_another_process_does_not_starve_the_owner(rate: int) -> None:
     plant = MujocoPlant("table-contact", axes="z")

@@ -113,7 +113,6 @@ def test_a_refused_pose_brakes_the_turn(plant: PoseRecordingPlant) -> None:
     assert_braked(plant)
 
 
-@pytest.mark.slow
 def test_shutdown_brakes_the_turn(plant: PoseRecordingPlant) -> None:
     server = RobotServer(plant, limits=LIMITS, mode="realtime").start()
     with _client(server) as client:

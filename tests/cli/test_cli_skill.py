@@ -213,7 +213,6 @@ def test_skill_run_of_a_dmp_writes_run_and_media(capsys, tmp_path):
     assert video.shape == (len(range(0, 101, every)), 240, 320, 3)
 
 
-@pytest.mark.slow
 @pytest.mark.network
 def test_skill_run_of_an_ilc_learns_the_coupling(capsys, tmp_path):
     from rosbags.highlevel import AnyReader
