@@ -39,6 +39,7 @@ def test_a_flood_from_another_process_does_not_starve_the_owner(rate: int) -> No
         flood = subprocess.Popen(
             [sys.executable, "-c", FLOOD.format(port=server.address[1], rate=rate)],
             stdout=subprocess.DEVNULL, preexec_fn=lambda: os.nice(19))
+        started = time.monotonic()
         try:
             while server.stats["received"] < 1_000:  # the flood is running
                 time.sleep(0.05)
@@ -46,6 +47,7 @@ def test_a_flood_from_another_process_does_not_starve_the_owner(rate: int) -> No
             for k in range(300):  # 1.5 s at 200 Hz
                 client.step([[0.9 - 0.05 * np.sin(k * 0.005 * np.pi)]])
             stats = dict(server.stats)  # before the client falls silent
+            elapsed = time.monotonic() - started
             flooding = flood.poll() is None
         finally:
             flood.terminate()
@@ -58,4 +60,5 @@ def test_a_flood_from_another_process_does_not_starve_the_owner(rate: int) -> No
     junk = stats["received"] - owner
     assert junk > 1_000
     assert stats["over_budget"] + stats["malformed"] == junk  # every junk datagram dropped
-    assert stats["malformed"] <= server.peer_budget * 4  # parsed only within the budget
+    # parsed only within the budget: a burst of peer_budget, then peer_budget per second
+    assert stats["malformed"] <= server.peer_budget * (1.0 + elapsed)
