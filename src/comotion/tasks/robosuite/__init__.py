@@ -4,14 +4,17 @@
 :class:`LiftSkill`, TwoArmPegInHole: :class:`PegInHoleSkill`, TwoArmHandover:
 :class:`HandoverSkill`); :func:`run_episodes` runs a skill for a number of seeded episodes on a
 :class:`comotion.sim.robosuite.RobosuitePlant` and scores them (:func:`score_episode`: success,
-reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The shared
+reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The
+peg-in-hole skill checks its depth and searches for the hole when the peg lands on the plate
+(:class:`HoleSearch`, :func:`spiral_offsets`, :func:`line_of_action`). The shared
 parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
 skills. Nothing here imports robosuite: the plant does, when it is made.
 """
 
-from ._contact import HeldObjectWrenches, contact_wrench
+from ._contact import HeldObjectWrenches, contact_wrench, line_of_action
 from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
+from ._hole_search import HoleSearch, spiral_offsets
 from ._lift import LiftParameters, LiftSkill, lift_skill
 from ._media import EpisodeFilm, write_run
 from ._peg_in_hole import (
@@ -52,6 +55,7 @@ __all__ = [
     "HandoverParameters",
     "HandoverSkill",
     "HeldObjectWrenches",
+    "HoleSearch",
     "LearningCurve",
     "LiftParameters",
     "LiftSkill",
@@ -69,6 +73,7 @@ __all__ = [
     "internal_force",
     "learning_curve",
     "lift_skill",
+    "line_of_action",
     "make_skill",
     "minimum_jerk",
     "peg_in_hole_skill",
@@ -76,6 +81,7 @@ __all__ = [
     "relative_pose_error",
     "run_episodes",
     "score_episode",
+    "spiral_offsets",
     "tilt_deg",
     "write_run",
 ]

@@ -4,7 +4,8 @@ In TwoArmPegInHole robosuite attaches the peg and the plate to each arm's hand b
 (null) gripper, whose force-torque sensor therefore reads nothing of them: 10 N applied to the
 peg changes that reading by 0.02 N. :class:`HeldObjectWrenches` measures instead what a
 force-torque sensor between hand and object would: the sum of MuJoCo's contact wrenches on the
-object's geoms, world frame, the torque about the tool site.
+object's geoms, world frame, the torque about the tool site. :func:`line_of_action` finds from
+such a wrench where the contact pushes (a peg's tip on the plate's edge: on which side).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...plant import Measurement
 
-__all__ = ["HeldObjectWrenches", "contact_wrench"]
+__all__ = ["HeldObjectWrenches", "contact_wrench", "line_of_action"]
 
 
 def contact_wrench(model: Any, data: Any, body: int, point: ArrayLike) -> NDArray[np.float64]:
@@ -43,6 +44,25 @@ def contact_wrench(model: Any, data: Any, body: int, point: ArrayLike) -> NDArra
         wrench[:3] += force
         wrench[3:] += np.cross(contact.pos - point, force)
     return wrench
+
+
+def line_of_action(wrench: ArrayLike, point: ArrayLike, min_force: float = 1e-6
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The line of action of ``wrench`` (6,): force (N) and torque (N m) about ``point`` (3,),
+    m, as its point nearest ``point`` (3,), m, and its unit direction (3,); None for a force
+    below ``min_force`` N (no line to find).
+
+    A single contact force F at p gives the torque (p - point) x F about ``point``, and
+    F x ((p - point) x F) / |F|^2 is the part of p - point across F: p lies on the line, where
+    along it a wrench cannot say (a surface it lies on can).
+    """
+    wrench = np.asarray(wrench, dtype=float)
+    force, torque = wrench[:3], wrench[3:]
+    squared = float(force @ force)
+    if squared < min_force ** 2:
+        return None
+    return (np.asarray(point, dtype=float) + np.cross(force, torque) / squared,
+            force / np.sqrt(squared))
 
 
 class HeldObjectWrenches:

@@ -28,6 +28,7 @@ from ...plant import Measurement
 from ...validation import check_array, check_number
 from ._contact import HeldObjectWrenches
 from ._frames import frame_to_pose, half_screw, inverse, pose_to_frame
+from ._hole_search import HoleSearch, HoleSearcher
 from ._scoring import EpisodeTrace
 from ._skills import (
     DemonstratedMove,
@@ -50,6 +51,8 @@ __all__ = ["PegInHoleParameters", "PegInHoleSkill", "UnreachableGoalError", "che
 # The centre of the plate's square hole (0.1 m wide) in the plate body's frame, m (robosuite's
 # plate-with-hole.xml; its success check measures from (0.1, 0, 0)).
 HOLE_CENTRE = np.array([0.11, 0.0, 0.0])
+HOLE_HALF_WIDTH = 0.05  # m, across the square hole both ways
+PLATE_HALF_THICKNESS = 0.01  # m
 _HELD = ("peg_main", "hole_main")
 # An insertion without contact has a nearly zero wrench error; the ILC's divergence stop
 # compares later epochs with the first, so it allows more than its default factor.
@@ -99,6 +102,9 @@ class PegInHoleParameters:
     hole_bias_m : tuple of 3 float
         A fixed error of the observed hole position in the plate's frame, m (a calibration
         error; added to the drawn one).
+    search : HoleSearch
+        The depth check after the insertion and the search for the hole when the tip lands
+        on the plate.
     """
 
     settle_s: float = 0.25
@@ -113,9 +119,13 @@ class PegInHoleParameters:
     hole_noise_m: float = 0.015
     hole_tilt_rad: float = 0.03
     hole_bias_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    search: HoleSearch = HoleSearch()
 
     def __post_init__(self) -> None:
         check_array("hole_bias_m", self.hole_bias_m, shape=(3,))
+        if not isinstance(self.search, HoleSearch):
+            raise InvalidInputError(f"search must be a HoleSearch, got "
+                                    f"{type(self.search).__name__}")
         for name in ("settle_s", "approach_s", "insert_s", "hold_s", "standoff_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
         for name in ("c", "c_rotation", "ilc_l", "hole_noise_m", "hole_tilt_rad"):
@@ -130,8 +140,15 @@ class PegInHoleSkill:
     Attributes
     ----------
     phases_ : list of str
-        Per episode, the last phase begun (``"insert"`` when it ran through; an episode whose
-        next goal lies outside the plant's workspace ends before that phase).
+        Per episode, the last phase begun (``"insert"`` when the insertion needed no more, else
+        ``"deepen"`` or the search's last, :class:`HoleSearch`); an episode whose next goal lies
+        outside the plant's workspace ends with that goal's message.
+    phase_names_ : list of list of str
+        Per episode, the phases begun, in order.
+    searches_ : list of (str, int)
+        Per episode that reached the insertion's end, how the depth check and search ended
+        (``"inserted"``: deep enough at once, ``"deepened"``, ``"found"``, ``"gave up"``) and
+        the tries the search took.
     geometry_ : list of dict
         Per episode, robosuite's measure of the insertion at its end: ``t`` (m, the hole's
         centre along the peg's axis from the peg's centre), ``d`` (m, the hole's centre from
@@ -161,6 +178,8 @@ class PegInHoleSkill:
                     if learner == "ilc" else None)
         self.geometry_: list[dict[str, float]] = []
         self.phases_: list[str] = []
+        self.searches_: list[tuple[str, int]] = []
+        self.phase_names_: list[list[str]] = []
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
@@ -171,9 +190,10 @@ class PegInHoleSkill:
         m = sequencer.start(plant.new_episode())
         try:
             self._sequence(plant, sequencer, m)
-            self.phases_.append("insert")
+            self.phases_.append(sequencer.last_phase)
         except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
+        self.phase_names_.append(list(sequencer.phase_starts))
         t, d, cos = plant.env._compute_orientation()
         geometry = {"t": float(t), "d": float(d), "cos": float(cos)}
         self.geometry_.append(geometry)
@@ -183,7 +203,7 @@ class PegInHoleSkill:
         p = self.parameters
         start = pose_measurement(m).position
         m = sequencer.run(Phase("settle", steps_in(p.settle_s, self.dt), hold(start)), m)
-        clear, standoff, inserted, frame = self._goals(pose_measurement(m))
+        clear, standoff, inserted, frame, centre = self._goals(pose_measurement(m))
         for name, goal in (("clear", clear), ("approach", standoff), ("insert", inserted)):
             check_reachable(plant, goal, name)
         for name, goal in (("clear", clear), ("approach", standoff)):
@@ -193,13 +213,22 @@ class PegInHoleSkill:
             m = sequencer.run(Phase(name, len(path) - 1, follow(path)), m)
             m = sequencer.run(Phase(f"{name} hold", steps_in(p.settle_s, self.dt), hold(goal)),
                               m)
-        self._insert(sequencer, m, frame, frame.poses_in(standoff), frame.poses_in(inserted))
+        m = self._insert(sequencer, m, frame, frame.poses_in(standoff),
+                         frame.poses_in(inserted))
+        radius, half_length = _peg_size(plant)
+        searcher = HoleSearcher(p.search, frame, frame.poses_in(inserted), centre, radius,
+                                half_length, HOLE_HALF_WIDTH - radius,
+                                half_length + PLATE_HALF_THICKNESS, self.dt)
+        searcher.run(sequencer, m)
+        self.searches_.append((searcher.outcome_, searcher.tries_))
 
     def _goals(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64],
-                                              NDArray[np.float64], ObjectFrame]:
+                                              NDArray[np.float64], ObjectFrame,
+                                              NDArray[np.float64]]:
         """Tool poses (2, 7) clear of the plate (the peg turned, out of the plate's plane
         beside it), at the stand-off (before the hole) and inserted, from the observed poses;
-        and the insertion frame (at the peg's inserted position, x along the insertion)."""
+        the insertion frame (at the peg's inserted position, x along the insertion); the
+        perceived hole centre's frame in arm 1's tool frame."""
         p = self.parameters
         tools = [pose_to_frame(pose) for pose in m.position]
         peg = pose_to_frame(m.extra["objects"]["peg"])
@@ -221,8 +250,8 @@ class PegInHoleSkill:
         inserted = goals[1].copy()
         inserted[0, :3] += along * p.standoff_m / 2.0
         inserted[1, :3] -= along * p.standoff_m / 2.0
-        return goals[0], goals[1], inserted, ObjectFrame(inserted[0, :3].copy(),
-                                                         _frame_along(along))
+        return (goals[0], goals[1], inserted,
+                ObjectFrame(inserted[0, :3].copy(), _frame_along(along)), centre_in_tool)
 
     def _insert(self, sequencer: PhaseSequencer, m: Measurement, frame: ObjectFrame,
                 standoff: NDArray[np.float64], inserted: NDArray[np.float64]) -> Measurement:
@@ -239,6 +268,15 @@ def peg_in_hole_skill(config: Any) -> PegInHoleSkill:
     """The TwoArmPegInHole skill of a :class:`SkillConfig` (control period 0.05 s, robosuite's
     20 Hz; the perception error seeded by ``config.seed``)."""
     return PegInHoleSkill(config.learner, 0.05, seed=config.seed)
+
+
+def _peg_size(plant: Any) -> tuple[float, float]:
+    """The peg's radius (robosuite draws it each episode) and half length, m: its cylinder's
+    size."""
+    model = plant.model
+    body = model.body(_HELD[0]).id
+    geom = next(g for g in range(model.ngeom) if model.geom_bodyid[g] == body)
+    return float(model.geom_size[geom][0]), float(model.geom_size[geom][1])
 
 
 def _perceived(plate: NDArray[np.float64], p: PegInHoleParameters,

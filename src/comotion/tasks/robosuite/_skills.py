@@ -147,13 +147,15 @@ class ObjectFrame:
 class Phase:
     """One phase of a skill: ``n_steps`` periods commanded by ``command`` (2, 7) poses, the
     grippers set to ``grip`` (closed per arm) at its start (None keeps them), ``held`` when
-    both arms hold the object (the samples the coordination scores read)."""
+    both arms hold the object (the samples the coordination scores read); ``until`` (step k,
+    the measurement after it) ends the phase early once it is true, ``n_steps`` its bound."""
 
     name: str
     n_steps: int
     command: CommandFn
     grip: tuple[bool, bool] | None = None
     held: bool = False
+    until: Callable[[int, Measurement], bool] | None = None
 
 
 class PhaseSequencer:
@@ -187,6 +189,8 @@ class PhaseSequencer:
             poses = phase.command(k, measurement)
             measurement = self.plant.step(poses[:, :3], orientations=poses[:, 3:])
             self._record(measurement, phase.held)
+            if phase.until is not None and phase.until(k, measurement):
+                break
         return measurement
 
     def _record(self, m: Measurement, held: bool) -> None:
