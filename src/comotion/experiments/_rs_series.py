@@ -142,8 +142,8 @@ def series(task: str, robots: tuple[str, str], learner: str, n: int, seed: int,
 
 
 def series_values(summary: dict[str, Any]) -> dict[str, Any]:
-    """A series' per-episode scores and its success rate, failures (episode and the phase it
-    stopped in) and force ratio."""
+    """A series' per-episode scores and its success rate, failures (episode, the phase it
+    stopped in and the task's own measures at its end) and force ratio."""
     rows = summary["rows"]
     rms = summary["internal_force_rms_N"]
     return {
@@ -165,6 +165,7 @@ def series_values(summary: dict[str, Any]) -> dict[str, Any]:
         else float("nan"),
         "failed_episodes": [r["episode"] for r in rows if not r["success"]],
         "failed_in_phase": [r["last_phase"] for r in rows if not r["success"]],
+        "failed_task_measures": [r.get("task_measures", {}) for r in rows if not r["success"]],
     }
 
 

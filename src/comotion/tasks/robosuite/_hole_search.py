@@ -19,6 +19,7 @@ it stopped.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,7 +66,8 @@ class HoleSearch:
     move_s : float
         Duration of each back-off and each move across the face, s.
     tries : int
-        Offsets tried before the search gives up.
+        Offsets tried before the search gives up (24: the spiral's first two rings, three
+        clearances each way).
     time_s : float
         The whole search's time bound, s (no try begins after it).
     centre_fraction : float
@@ -84,8 +86,8 @@ class HoleSearch:
     stall_s: float = 0.5
     backoff_m: float = 0.02
     move_s: float = 0.5
-    tries: int = 12
-    time_s: float = 60.0
+    tries: int = 24
+    time_s: float = 90.0
     centre_fraction: float = 0.3
     min_cos: float = 0.98
 
@@ -141,11 +143,15 @@ class HoleSearcher:
         the plate's half thickness).
     dt : float
         Control period, s.
+    reachable : callable, optional
+        ``reachable(poses, phase)`` raises when goal poses (2, 7) of the phase named lie
+        outside the plant's workspace (the episode ends there); default: no check.
     """
 
     def __init__(self, search: HoleSearch, frame: ObjectFrame, inserted: NDArray[np.float64],
                  centre_in_plate_tool: NDArray[np.float64], peg_radius: float,
-                 peg_half_length: float, clearance: float, face_m: float, dt: float) -> None:
+                 peg_half_length: float, clearance: float, face_m: float, dt: float,
+                 reachable: Callable[[NDArray[np.float64], str], None] | None = None) -> None:
         self.search = search
         self.frame = frame
         self.inserted = np.array(inserted, dtype=float)
@@ -155,6 +161,7 @@ class HoleSearcher:
         self.face_m = face_m
         self.clearance = clearance
         self.dt = dt
+        self.reachable = reachable or (lambda poses, phase: None)
         self._move = DemonstratedMove(demo_line(0.05, steps_in(search.move_s, dt) + 1),
                                       search.move_s, dt)
         self.tries_ = 0
@@ -240,6 +247,8 @@ class HoleSearcher:
                                                                              offset))
             offset = target
             back = self._back(m)
+            for goal in (self.poses(back, offset), self.poses(0.0, offset)):
+                self.reachable(goal, f"{name}: across")
             m = self._move_to(sequencer, m, f"{name}: across", self.poses(back, offset))
             m, outcome = self._advance(sequencer, m, f"{name}: insert", back, offset)
             if outcome == "in":

@@ -218,7 +218,8 @@ class PegInHoleSkill:
         radius, half_length = _peg_size(plant)
         searcher = HoleSearcher(p.search, frame, frame.poses_in(inserted), centre, radius,
                                 half_length, HOLE_HALF_WIDTH - radius,
-                                half_length + PLATE_HALF_THICKNESS, self.dt)
+                                half_length + PLATE_HALF_THICKNESS, self.dt,
+                                lambda poses, name: check_reachable(plant, poses, name))
         searcher.run(sequencer, m)
         self.searches_.append((searcher.outcome_, searcher.tries_))
 
