@@ -3,11 +3,16 @@
 The TwoArmPegInHole skill of :mod:`comotion.tasks.robosuite` (each episode: the peg's and the
 hole's poses read, the hole's with a drawn perception error of 1.5 cm and 0.03 rad per axis;
 the motion split evenly between the arms; a clearing move, an approach to a stand-off and the
-insertion, the insertion a pose DMP coupled through the contact wrenches on peg and plate) runs
-for seeded episodes of robosuite's randomisation (peg radius 1.5-3 cm, joint noise), three
-variants side by side on the same seeds: uncoupled (``none``), coupled without learning
-(``coupled``), coupled with the coupling term learned by G's ILC (``ilc``). A fourth series
-runs the ILC variant with a second kind of arm beside a Panda.
+insertion, the insertion a pose DMP coupled through the contact wrenches on peg and plate; then
+the depth checked by robosuite's ``t`` on the observed poses, the peg advanced further under a
+force limit when short, and the hole searched for across the plate's face when the tip is
+blocked on it, :class:`comotion.tasks.robosuite.HoleSearch`) runs for seeded episodes of
+robosuite's randomisation (peg radius 1.5-3 cm, joint noise), three variants side by side on
+the same seeds: uncoupled (``none``), coupled without learning (``coupled``), coupled with the
+coupling term learned by G's ILC (``ilc``); the depth check and search are the same in all
+three. A fourth series runs the ILC variant with a second kind of arm beside a Panda. Each
+series lists its failed episodes with the phase each stopped in and robosuite's ``t``, ``d``,
+``cos`` at its end.
 
 Targets (chosen for this task): with ILC, robosuite's own success (the peg's axis within 6 cm of
 the hole's centre, the centre within the peg's length, the axes within 18 degrees) in >= 90 % of

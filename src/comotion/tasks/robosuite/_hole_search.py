@@ -104,7 +104,7 @@ def spiral_offsets(step: float, n: int, first: NDArray[np.float64] | None = None
                    ) -> NDArray[np.float64]:
     """The first ``n`` offsets (n, 2), m, of a square spiral of ``step`` m around the origin,
     ring by ring, each ring's points in order of their angle from direction ``first`` (2,)
-    (default: +x), nearest first."""
+    (default: +x), of two at the same angle the nearer first."""
     step = check_number("step", step, minimum=0.0, exclusive_minimum=True)
     n = check_int("n", n, minimum=0)
     start = 0.0 if first is None else float(np.arctan2(first[1], first[0]))
@@ -172,16 +172,18 @@ class HoleSearcher:
         """robosuite's ``t`` on the observed poses: the perceived hole's centre along the peg's
         axis from the peg's centre, m."""
         peg = pose_to_frame(m.extra["objects"]["peg"])
-        tool = pose_to_frame(np.concatenate([m.position[1], m.extra["orientation"][1]]))
-        centre = (tool @ self.centre)[:3, 3]
-        return float((centre - peg[:3, 3]) @ peg[:3, 2])
+        return float((self._hole(m)[:3, 3] - peg[:3, 3]) @ peg[:3, 2])
 
     def alignment(self, m: Measurement) -> float:
         """robosuite's ``cos`` on the observed poses: of the angle between the peg's axis and
         the perceived hole's normal."""
         peg = pose_to_frame(m.extra["objects"]["peg"])
-        tool = pose_to_frame(np.concatenate([m.position[1], m.extra["orientation"][1]]))
-        return float(abs(peg[:3, 2] @ (tool @ self.centre)[:3, 2]))
+        return float(abs(peg[:3, 2] @ self._hole(m)[:3, 2]))
+
+    def _hole(self, m: Measurement) -> NDArray[np.float64]:
+        """The perceived hole centre's frame now, carried by arm 1's measured tool."""
+        return pose_to_frame(np.concatenate([m.position[1], m.extra["orientation"][1]])
+                             ) @ self.centre
 
     def axial(self, m: Measurement) -> float:
         """The contact force pushing peg and plate apart along the insertion, N."""
