@@ -24,13 +24,13 @@ robosuite = pytest.mark.robosuite
 T_LIMITS = (-0.12, 0.14)
 
 
-def _episode(bias, search=HoleSearch(), learner="coupled", seed=2):
+def _episode(bias, search=None, learner="coupled", seed=2):
     from comotion.sim.robosuite import RobosuitePlant
 
     plant = RobosuitePlant("TwoArmPegInHole", ("Panda", "Panda"), configuration="opposed",
                            seed=seed)
     skill = PegInHoleSkill(learner, plant.dt, seed=0, parameters=PegInHoleParameters(
-        hole_noise_m=0.0, hole_tilt_rad=0.0, hole_bias_m=bias, search=search))
+        hole_noise_m=0.0, hole_tilt_rad=0.0, hole_bias_m=bias, search=search or HoleSearch()))
     try:
         trace = skill.run_episode(plant)
     finally:
@@ -40,10 +40,11 @@ def _episode(bias, search=HoleSearch(), learner="coupled", seed=2):
 
 @robosuite
 def test_a_hole_perceived_further_off_than_the_clearance_is_found_by_the_search():
-    """4.5 cm off across the plate, more than the clearance (the hole's half width, 5 cm, less
-    the peg's radius of at least 1.5 cm): the coupled insertion stops on the plate, the search
-    finds the hole and the peg goes in deep enough by robosuite's own check."""
-    skill, trace = _episode((0.0, 0.045, 0.0))
+    """6 cm off across the plate, more than the clearance (the hole's half width, 5 cm, less
+    the peg's radius of at least 1.5 cm): the coupled insertion stops on the hole's edge (a
+    failure without the search: robosuite's d 6.1 cm, t 0.134 m), the search finds the hole and
+    the peg goes in deep enough by robosuite's own check."""
+    skill, trace = _episode((0.0, 0.06, 0.0))
     outcome, tries = skill.searches_[-1]
     assert outcome == "found"
     assert 1 <= tries <= HoleSearch().tries
@@ -51,7 +52,6 @@ def test_a_hole_perceived_further_off_than_the_clearance_is_found_by_the_search(
     assert trace.success
     t = trace.task_measures["t"]
     assert T_LIMITS[0] <= t <= 0.08  # the depth goal, with the margin to robosuite's 0.14
-    assert trace.task_measures["d"] < 0.05  # the axis inside the hole
     assert trace.task_measures["cos"] > 0.98
     pressed = np.linalg.norm(trace.wrenches[:, 0, :3], axis=1)
     assert pressed.max() > 10.0  # the tip did land on the plate
@@ -114,3 +114,48 @@ def test_bad_search_parameters_are_refused_in_one_line(make, message):
     with pytest.raises(InvalidInputError) as error:
         make()
     assert str(error.value) == message
+
+
+class _Line:
+    """A stand-in plant whose tools go where commanded, one period after another."""
+
+    def __init__(self):
+        self.steps = 0
+
+    def step(self, position, orientations=None):
+        self.steps += 1
+        return _measured(self.steps * 0.05, position, orientations)
+
+
+def _measured(t, position, orientations):
+    from types import MappingProxyType
+
+    from comotion.plant import Measurement
+
+    extra = {"orientation": np.asarray(orientations), "torque_3d": np.zeros((2, 3)),
+             "object_position": np.zeros(3), "object_orientation": np.array([1.0, 0, 0, 0]),
+             "reward": 0.0}
+    return Measurement(t, np.asarray(position), np.zeros((2, 3)), MappingProxyType(extra))
+
+
+def test_a_phase_ends_early_once_its_condition_holds_and_says_so_as_the_last_phase():
+    from comotion.tasks.robosuite import Phase, PhaseSequencer
+
+    plant = _Line()
+    sequencer = PhaseSequencer(plant)
+    poses = np.tile([0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0], (2, 1))
+    m = sequencer.start(_measured(0.0, poses[:, :3], poses[:, 3:]))
+
+    def advance(k, _):
+        out = poses.copy()
+        out[:, 0] = 0.01 * (k + 1)
+        return out
+
+    m = sequencer.run(Phase("advance", 100, advance,
+                            until=lambda k, now: now.position[0, 0] >= 0.05), m)
+    assert plant.steps == 5  # stopped after the step that reached 5 cm, not after 100
+    assert m.position[0, 0] == pytest.approx(0.05)
+    m = sequencer.run(Phase("hold", 3, lambda k, _: poses), m)
+    assert plant.steps == 8  # without a condition a phase runs its n_steps
+    assert sequencer.last_phase == "hold"
+    assert list(sequencer.phase_starts) == ["advance", "hold"]

@@ -15,7 +15,7 @@ tools apart along it and turns them against its torque, and with ``learner="ilc"
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -119,7 +119,7 @@ class PegInHoleParameters:
     hole_noise_m: float = 0.015
     hole_tilt_rad: float = 0.03
     hole_bias_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    search: HoleSearch = HoleSearch()
+    search: HoleSearch = field(default_factory=HoleSearch)
 
     def __post_init__(self) -> None:
         check_array("hole_bias_m", self.hole_bias_m, shape=(3,))
