@@ -11,10 +11,11 @@ draws the tip back (``backoff_m``), moves the aim across the plate's face to the
 a square spiral whose step is the clearance (the hole's half width less the peg's radius: one
 step moves the tip by as much as the hole tolerates) and advances again. Where the blocked
 tip's contact pushes (its line of action, from the wrench on the peg) lies off the peg's axis,
-the plate is on that side, so the spiral starts on the other. The search ends when an advance
-reaches the depth, and gives up after ``tries`` tries or ``time_s``, the tip drawn back off the
-plate. Every phase is named (``search 3 of 12: insert``) so an episode's last phase says where
-it stopped.
+the plate is on that side, so the spiral starts on the other. A peg deep enough but crooked
+(its axis off the hole's normal) is drawn out behind the face and tried again straight first.
+The search ends when an advance reaches the depth, and gives up after ``tries`` tries or
+``time_s``, the tip drawn back off the plate. Every phase is named (``search 3 of 24:
+insert``) so an episode's last phase says where it stopped.
 """
 
 from __future__ import annotations

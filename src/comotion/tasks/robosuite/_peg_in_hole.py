@@ -9,7 +9,9 @@ runs it in two parts: an approach to a stand-off before the hole (each arm a dem
 :class:`comotion.coupling.CooperativePoseDMP` coupled through the wrenches measured on peg and
 plate (:class:`HeldObjectWrenches`), ``C = c (W_peg - W_plate) + F_c``: a contact moves both
 tools apart along it and turns them against its torque, and with ``learner="ilc"``
-:class:`comotion.coupling.CouplingILC` learns F_c from episode to episode.
+:class:`comotion.coupling.CouplingILC` learns F_c from episode to episode. After it the depth
+is checked by robosuite's own ``t`` on the observed poses, and a peg short of it is advanced
+further or, with its tip blocked on the plate, the hole searched for (:class:`HoleSearch`).
 """
 
 from __future__ import annotations
