@@ -4,14 +4,16 @@
 :class:`LiftSkill`, TwoArmPegInHole: :class:`PegInHoleSkill`, TwoArmHandover:
 :class:`HandoverSkill`); :func:`run_episodes` runs a skill for a number of seeded episodes on a
 :class:`comotion.sim.robosuite.RobosuitePlant` and scores them (:func:`score_episode`: success,
-reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The shared
+reward, internal force, tilt, relative-pose error; :func:`learning_curve` per run). The
+peg-in-hole skill checks its depth and searches for the hole when the peg lands on the plate
+(:class:`HoleSearch`, :func:`spiral_offsets`, :func:`line_of_action`). The shared
 parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
 skills; :func:`measure_gripper` measures a gripper's pads in the live model and
 :func:`choose_grasp` picks the part of an object it can hold. Nothing here imports
 robosuite: the plant does, when it is made.
 """
 
-from ._contact import HeldObjectWrenches, contact_wrench
+from ._contact import HeldObjectWrenches, contact_wrench, line_of_action
 from ._dispatch import LEARNERS, SKILLS, EpisodeSkill, SkillConfig, make_skill
 from ._grippers import (
     GraspChoice,
@@ -24,6 +26,7 @@ from ._grippers import (
     pot_handle_parts,
 )
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
+from ._hole_search import HoleSearch, spiral_offsets
 from ._lift import LiftParameters, LiftSkill, lift_skill
 from ._media import EpisodeFilm, write_run
 from ._peg_in_hole import (
@@ -68,6 +71,7 @@ __all__ = [
     "HandoverParameters",
     "HandoverSkill",
     "HeldObjectWrenches",
+    "HoleSearch",
     "LearningCurve",
     "LiftParameters",
     "LiftSkill",
@@ -86,6 +90,7 @@ __all__ = [
     "internal_force",
     "learning_curve",
     "lift_skill",
+    "line_of_action",
     "make_skill",
     "measure_gripper",
     "minimum_jerk",
@@ -96,6 +101,7 @@ __all__ = [
     "relative_pose_error",
     "run_episodes",
     "score_episode",
+    "spiral_offsets",
     "tilt_deg",
     "write_run",
 ]
