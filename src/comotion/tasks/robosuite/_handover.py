@@ -1,10 +1,13 @@
 """TwoArmHandover: arm 0 picks the hammer up, both arms meet, arm 1 takes it, arm 0 lets go.
 
 A phase sequence (:class:`PhaseSequencer`): reach (arm 0 above the handle by the head, then
-down), grasp (arm 0 closes), lift (the hammer raised to the meeting height and turned about the
-vertical so that its free handle end points at arm 1), meet (arm 1 comes in along the handle,
-end on, pitched down), grasp (arm 1 closes: both hold the hammer), hold (the double hold),
-release (arm 0 opens and backs off upwards). Every move is a demonstrated minimum-jerk line
+down), grasp (arm 0 closes), lift (the hammer raised straight up to the meeting height), turn
+(turned about the vertical so that its free handle end points at arm 1, carried to the meeting
+point), meet (arm 1 comes in along the handle, end on, pitched down), grasp (arm 1 closes: both
+hold the hammer), hold (the double hold), release (arm 0 opens and backs off upwards). Each
+grasp is checked by robosuite's own grasp check; a failed one is retried a bounded number of
+times (the gripper opened, backed off, the hammer measured again), each try's phases named with
+its number (``"handover grasp 2"``). Every move is a demonstrated minimum-jerk line
 (:class:`DemonstratedMove`) generalised to the phase's start and goal. During the double hold
 the arms are a :class:`comotion.coupling.CooperativePoseDMP` coupled through the horizontal
 wrist forces, the squeeze or pull through the hammer (its weight, shared unequally because the
@@ -23,8 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
+from ...dmp import CartesianDMP
 from ...plant import Measurement
-from ...validation import check_number
+from ...validation import check_int, check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
@@ -79,6 +83,8 @@ class HandoverParameters:
         Angle below the horizontal at which arm 1's tool points along the handle, rad.
     back_off_m : float
         How far arm 0 backs off upwards after letting go, m.
+    tries : int
+        Attempts at each arm's grasp (arm 0's pick and lift, arm 1's handover grasp).
     c : float
         Force-coupling gain, m/N (0 with ``learner="none"``).
     ilc_q, ilc_l : float
@@ -96,6 +102,7 @@ class HandoverParameters:
     before_m: float = 0.12
     pitch_rad: float = float(np.radians(45.0))
     back_off_m: float = 0.12
+    tries: int = 3
     c: float = 0.002
     ilc_q: float = 0.99
     ilc_l: float = 0.5
@@ -105,6 +112,7 @@ class HandoverParameters:
                      "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
         check_number("pitch_rad", self.pitch_rad, minimum=0.0, maximum=np.pi / 2)
+        check_int("tries", self.tries, minimum=1, maximum=10)
         for name in ("c", "ilc_l"):
             check_number(name, getattr(self, name), minimum=0.0)
         check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
@@ -117,8 +125,10 @@ class HandoverSkill:
     Attributes
     ----------
     phases_ : list of str
-        Per episode, the last phase begun (``"release"`` when the sequence ran through; the
-        meet ends an episode whose arm 1 did not get hold of the handle).
+        Per episode, how it ended: ``"release"`` when the sequence ran through, ``"lift"``
+        when every try of arm 0's pick failed, ``"meet"`` when every try of arm 1's grasp
+        did, else the unreachable goal's message. (The episode's last phase begun, numbered
+        by try, is in its trace's ``last_phase``.)
     """
 
     def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
@@ -128,8 +138,9 @@ class HandoverSkill:
         self.parameters = p = parameters or HandoverParameters()
         self.dt = dt
         self._move = DemonstratedMove(demo_line(0.3, steps_in(p.move_s, dt) + 1), p.move_s, dt)
-        holding = [DemonstratedMove(demo_line(0.3, steps_in(p.hold_s, dt) + 1), p.hold_s,
-                                    dt).dmp for _ in range(2)]
+        # holding still: no forcing term (this DMP's forcing is not scaled by goal - start,
+        # so a demonstrated move's weights would carry the tools away and back)
+        holding = [CartesianDMP(execution_time=p.hold_s, dt=dt) for _ in range(2)]
         c = 0.0 if learner == "none" else p.c
         self.coupled = CooperativePoseDMP(holding, MeasuredForce(2, 6), c=c, c_rotation=0.0)
         self.ilc = (CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l,
@@ -140,8 +151,8 @@ class HandoverSkill:
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
         """One episode from ``plant.new_episode()`` (see the module for the phases); an
-        episode whose next goal lies outside the plant's workspace, or whose hammer is not
-        held after the lift, ends there (a failure, its phase in :attr:`phases_`)."""
+        episode whose next goal lies outside the plant's workspace, or whose grasps failed in
+        every try, ends there (a failure, how in :attr:`phases_`)."""
         check_period(self.dt, plant)
         self._plant = plant
         self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
@@ -154,33 +165,78 @@ class HandoverSkill:
         return sequencer.trace(plant.success())
 
     def _sequence(self, sequencer: PhaseSequencer, m: Measurement) -> str:
-        """The phases; returns the last one begun."""
-        p, dt, plant = self.parameters, self.dt, self._plant
+        """The phases; returns how the episode ended (see :attr:`phases_`)."""
+        p, dt = self.parameters, self.dt
         m = self._moves(sequencer, m, "settle", {})
-        grasp0 = self._arm0_grasp(m)
-        above = grasp0.copy()
-        above[2] += p.above_m
-        m = self._moves(sequencer, m, "reach", {0: above})
-        m = self._moves(sequencer, m, "descend", {0: grasp0})
-        m = sequencer.run(Phase("grasp", steps_in(p.grasp_s, dt), hold(self._poses(m)),
-                                grip=(True, False)), m)
-        m = self._moves(sequencer, m, "lift", {0: self._lifted(m)})
-        if not _holds(plant, 0, plant.env.hammer.contact_geoms):
+        self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
+        m, held = self._pick(sequencer, m)
+        if not held:
             return "lift"
-        before, grasp1 = self._arm1_grasp(m)
-        m = self._moves(sequencer, m, "meet", {1: before})
-        m = self._moves(sequencer, m, "approach", {1: grasp1})
-        m = sequencer.run(Phase("handover grasp", steps_in(p.grasp_s, dt),
-                                hold(self._poses(m)), grip=(True, True)), m)
-        if not _holds(plant, 1, plant.env.hammer.handle_geoms):
+        m, held = self._take(sequencer, m)
+        if not held:
             return "meet"
         m = self._double_hold(sequencer, m)
         m = sequencer.run(Phase("release", steps_in(p.grasp_s, dt), hold(self._poses(m)),
                                 grip=(False, True)), m)
-        away = self._poses(m)[0].copy()
-        away[2] += p.back_off_m
-        self._moves(sequencer, m, "back off", {0: away})
+        self._moves(sequencer, m, "back off", {0: self._raised_by(m, 0, p.back_off_m)})
         return "release"
+
+    def _pick(self, sequencer: PhaseSequencer, m: Measurement) -> tuple[Measurement, bool]:
+        """Arm 0 picks the hammer up and brings it to the meeting point, up to ``tries``
+        times; whether it holds the hammer at the end."""
+        p, dt, plant = self.parameters, self.dt, self._plant
+        geoms = plant.env.hammer.contact_geoms
+        for attempt in range(1, p.tries + 1):
+            grasp0 = self._arm0_grasp(m)
+            above = grasp0.copy()
+            above[2] += p.above_m
+            m = self._moves(sequencer, m, _named("reach", attempt), {0: above})
+            m = self._moves(sequencer, m, _named("descend", attempt), {0: grasp0})
+            m = sequencer.run(Phase(_named("grasp", attempt), steps_in(p.grasp_s, dt),
+                                    hold(self._poses(m)), grip=(True, False)), m)
+            failed = _named("grasp", attempt)
+            if _holds(plant, 0, geoms):
+                m = self._moves(sequencer, m, _named("lift", attempt), {0: self._raised(m)})
+                failed = _named("turn", attempt)
+                m = self._moves(sequencer, m, failed, {0: self._turned(m)})
+                if _holds(plant, 0, geoms):
+                    return m, True
+            m = self._let_go(sequencer, m, 0, failed, self._raised_by(m, 0, p.above_m))
+        return m, False
+
+    def _take(self, sequencer: PhaseSequencer, m: Measurement) -> tuple[Measurement, bool]:
+        """Arm 1 grasps the handle's free end, up to ``tries`` times, each from the hammer
+        measured anew while arm 0 still holds it; whether arm 1 holds the handle at the end."""
+        p, dt, plant = self.parameters, self.dt, self._plant
+        for attempt in range(1, p.tries + 1):
+            if not _holds(plant, 0, plant.env.hammer.contact_geoms):
+                break  # a failed try knocked the hammer out of arm 0's hand
+            before, grasp1 = self._arm1_grasp(m)
+            m = self._moves(sequencer, m, _named("meet", attempt), {1: before})
+            m = self._moves(sequencer, m, _named("approach", attempt), {1: grasp1})
+            name = _named("handover grasp", attempt)
+            m = sequencer.run(Phase(name, steps_in(p.grasp_s, dt), hold(self._poses(m)),
+                                    grip=(True, True)), m)
+            if _holds(plant, 1, plant.env.hammer.handle_geoms):
+                return m, True
+            m = self._let_go(sequencer, m, 1, name, before)
+        return m, False
+
+    def _let_go(self, sequencer: PhaseSequencer, m: Measurement, arm: int, failed: str,
+                away: NDArray[np.float64]) -> Measurement:
+        """Arm ``arm`` opens its gripper and backs off to ``away`` after the failed grasp
+        phase ``failed`` (the other arm keeps its grip)."""
+        grip = (False, False) if arm == 0 else (True, False)
+        m = sequencer.run(Phase(f"open after {failed}", steps_in(self.parameters.grasp_s,
+                                                                 self.dt),
+                                hold(self._poses(m)), grip=grip), m)
+        return self._moves(sequencer, m, f"back away after {failed}", {arm: away})
+
+    def _raised_by(self, m: Measurement, arm: int, height_m: float) -> NDArray[np.float64]:
+        """Arm ``arm``'s tool pose ``height_m`` above where it is."""
+        pose = self._poses(m)[arm].copy()
+        pose[2] += height_m
+        return pose
 
     # -- where the tools go --------------------------------------------------------------
     @staticmethod
@@ -199,19 +255,19 @@ class HandoverSkill:
 
     def _arm0_grasp(self, m: Measurement) -> NDArray[np.float64]:
         """Arm 0's tool pose on the handle by the head, top down, closing across the handle:
-        of the two (the fingers either way round), the one that keeps the tool nearer its
-        current orientation both at the grasp and after the lift's turn."""
+        of the two (the fingers either way round), the one whose wrist turns least from the
+        episode's start, both at the grasp and after the turn towards arm 1 (the turn taken
+        the short way, up to half a revolution, so the yaw is counted unwrapped)."""
         centre, axis, half = self._hammer()
         across = np.cross(axis, DOWN)
         across /= np.linalg.norm(across)
         point = centre + axis * (half - self.parameters.head_gap_m)
         now = self._poses(m)
-        turn = _yaw(self._turn(now[1, :2] - point[:2], axis))
-        home = pose_to_frame(now[0])[:3, :3]
+        turn = self._turn(now[1, :2] - point[:2], axis)
         options = [_tool_pose(point, DOWN, sign * across, now[0], self._fingers[0], keep=True)
                    for sign in (1.0, -1.0)]
-        cost = [max(_angle(pose_to_frame(g)[:3, :3], home),
-                    _angle(turn @ pose_to_frame(g)[:3, :3], home)) for g in options]
+        yaws = [_yaw_of(pose_to_frame(g)[:3, :3] @ self._home.T) for g in options]
+        cost = [max(abs(y), abs(y + turn)) for y in yaws]
         return options[int(np.argmin(cost))]
 
     @staticmethod
@@ -222,7 +278,15 @@ class HandoverSkill:
         angle = np.arctan2(towards[1], towards[0]) - np.arctan2(free[1], free[0])
         return float(np.arctan2(np.sin(angle), np.cos(angle)))
 
-    def _lifted(self, m: Measurement) -> NDArray[np.float64]:
+    def _raised(self, m: Measurement) -> NDArray[np.float64]:
+        """Arm 0's tool pose straight above where it is, the handle's centre at the meeting
+        height (the turn comes after, with the wrist away from the table)."""
+        centre, _, _ = self._hammer()
+        goal = self._poses(m)[0].copy()
+        goal[2] += self._table_z() + self.parameters.lift_m - centre[2]
+        return goal
+
+    def _turned(self, m: Measurement) -> NDArray[np.float64]:
         """Arm 0's tool pose with the hammer's handle centre midway between the tools at the
         meeting height, its free end turned (about the vertical) towards arm 1."""
         centre, axis, _ = self._hammer()
@@ -232,9 +296,12 @@ class HandoverSkill:
         goal = frame(tool[:3, 3], yaw @ tool[:3, :3])
         offset = yaw @ (centre - tool[:3, 3])
         goal[:2, 3] = 0.5 * (poses[0, :2] + poses[1, :2]) - offset[:2]
-        table = self._plant.data.site_xpos[self._plant.env.table_top_id][2]
-        goal[2, 3] = table + self.parameters.lift_m - offset[2]
+        goal[2, 3] = self._table_z() + self.parameters.lift_m - offset[2]
         return frame_to_pose(goal)
+
+    def _table_z(self) -> float:
+        """The table top's height, m."""
+        return float(self._plant.data.site_xpos[self._plant.env.table_top_id][2])
 
     def _arm1_grasp(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Arm 1's tool poses before and on the handle's free end, coming in along it."""
@@ -278,6 +345,11 @@ class HandoverSkill:
                                  _horizontal, lambda poses: poses, m)
 
 
+def _named(phase: str, attempt: int) -> str:
+    """A phase's name in try ``attempt`` (from 1): the first try's has no number."""
+    return phase if attempt == 1 else f"{phase} {attempt}"
+
+
 def _holds(plant: Any, arm: int, geoms: Any) -> bool:
     """Whether arm ``arm``'s fingers hold ``geoms`` (robosuite's grasp check)."""
     return bool(plant.env._check_grasp(gripper=plant.env.robots[arm].gripper["right"],
@@ -316,9 +388,9 @@ def _yaw(angle: float) -> NDArray[np.float64]:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    """The angle between two rotation matrices, rad."""
-    return float(np.arccos(np.clip((np.trace(a.T @ b) - 1.0) / 2.0, -1.0, 1.0)))
+def _yaw_of(rotation: NDArray[np.float64]) -> float:
+    """The angle (rad, -pi to pi) of ``rotation``, a turn about the vertical, about it."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
 def _tool_pose(point: NDArray[np.float64], approach: NDArray[np.float64],
