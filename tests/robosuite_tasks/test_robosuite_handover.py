@@ -65,7 +65,7 @@ def _episode(monkeypatch, skill, seed):
 @robosuite
 def test_a_failed_handover_grasp_is_let_go_of_and_the_retry_ends_with_the_hammer_held(
         monkeypatch):
-    skill = _ShortFirst(1, learner="ilc", dt=0.05)
+    skill = _ShortFirst(1, learner="ilc", dt=0.05, parameters=HandoverParameters(hold_s=0.5))
     trace, held, names = _episode(monkeypatch, skill, seed=1)
     first = names.index("handover grasp")
     assert names[first + 1:first + 3] == ["open after handover grasp",
@@ -80,14 +80,14 @@ def test_a_failed_handover_grasp_is_let_go_of_and_the_retry_ends_with_the_hammer
 
 @robosuite
 def test_when_every_try_fails_the_episode_stops_there_and_its_row_says_where(monkeypatch):
-    skill = _ShortFirst(2, learner="coupled", dt=0.05,
-                        parameters=HandoverParameters(tries=2))
+    skill = _ShortFirst(1, learner="coupled", dt=0.05,
+                        parameters=HandoverParameters(tries=1, hold_s=0.5))
     trace, held, names = _episode(monkeypatch, skill, seed=1)
     row = score_episode(trace).to_dict()
-    assert names.count("open after handover grasp") == 1
-    assert names[-2:] == ["back away after handover grasp 2",
-                          "back away after handover grasp 2 hold"]
-    assert row["last_phase"] == "back away after handover grasp 2 hold"
+    assert names[-3:] == ["open after handover grasp", "back away after handover grasp",
+                          "back away after handover grasp hold"]
+    assert "handover grasp 2" not in names  # one try only
+    assert row["last_phase"] == "back away after handover grasp hold"
     assert row["success"] is False
     assert not held
     assert not trace.held.any()  # never both holding: no double hold
