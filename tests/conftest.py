@@ -52,13 +52,15 @@ def pytest_terminal_summary(terminalreporter) -> None:
 
 
 def pytest_collection_modifyitems(items) -> None:
-    """The tests marked ``slow`` first (in their order), the rest after: the two xdist workers
-    of ``make test`` then start the long ones together and finish on short ones, instead of
-    one worker running a long test alone at the end. Not those of a real-time loop over UDP
-    (marked ``network``): they keep their place, after the numba kernels their loops run have
-    been compiled (and cached) by the tests before them."""
-    def later(item) -> bool:
-        return item.get_closest_marker("slow") is None or (
-            item.get_closest_marker("network") is not None)
+    """The test modules that hold tests marked ``slow`` first (each module whole and in its
+    order, so its module fixtures are made once), the rest after: the two xdist workers of
+    ``make test`` then start the long ones together and finish on short ones, instead of one
+    worker running a long test alone at the end. Not those of a real-time loop over UDP (marked
+    ``network``): they keep their place, after the numba kernels their loops run have been
+    compiled (and cached) by the tests before them."""
+    def slow(item) -> bool:
+        return (item.get_closest_marker("slow") is not None
+                and item.get_closest_marker("network") is None)
 
-    items.sort(key=later)
+    first = {item.module.__name__ for item in items if slow(item) and item.module is not None}
+    items.sort(key=lambda item: item.module is None or item.module.__name__ not in first)

@@ -88,10 +88,10 @@ def test_a_recording_survives_kill_9_of_the_server_ten_seconds_into_a_session(tm
     command = times["/robot/command/agent1"]
     recorded_s = (max(command) - min(command)) / 1e9 + 0.005
     answered_a_second_before = sum(1 for t in acked if t <= killed_at - 1.0)
-    assert answered_a_second_before > 0
+    # a session of seconds was recorded (a loaded machine serves fewer than the 2000 periods
+    # of the 10 s, so the periods are counted, not timed)
+    assert answered_a_second_before >= 1000
     assert len(command) >= answered_a_second_before  # at most the last second is lost
-    # the file spans every period answered until a second before the kill (a loaded machine
-    # simulates fewer than 200 periods per wall second, so the span is counted, not timed)
     assert recorded_s >= answered_a_second_before * 0.005 - 1e-9
     np.testing.assert_array_equal(np.diff(command), 5_000_000)  # no period missing inside
     assert set(times) >= {"/robot/position/agent1", "/robot/wrench/agent1", "/robot/flags"}

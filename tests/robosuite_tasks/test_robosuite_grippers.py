@@ -82,6 +82,11 @@ def test_a_gripper_that_closes_wider_than_every_part_is_refused(plant):
     with pytest.raises(InvalidInputError) as error:
         choose_grasp(geometry, [], DOWN, np.array([1.0, 0.0, 0.0, 0.0]))
     assert str(error.value) == "parts must name at least one part to grasp"
+    with pytest.raises(InvalidInputError) as error:
+        pot_handle_parts(plant, 2)
+    assert str(error.value) == "handle must be 0 or 1, got 2"
+    with pytest.raises(InvalidInputError):
+        measure_gripper(plant, True)
 
 
 def test_an_iiwa_beside_a_panda_lifts_the_pot_its_pads_on_the_bar(plant):

@@ -62,7 +62,6 @@ def test_an_unknown_task_names_the_installed_ones():
         f"task must be one of {', '.join(available_tasks())}, got 'workshop'")
 
 
-@pytest.mark.slow
 def comotion_each(*argvs: list[str]) -> list[tuple[int, str, str]]:
     """Each of ``argvs`` through ``comotion``'s ``main`` in one fresh interpreter (it sees
     newly installed packages; one start-up for all): its exit status, stdout and stderr (an

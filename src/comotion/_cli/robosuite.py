@@ -43,7 +43,9 @@ def run(
 
     def line(episode: int, score) -> None:
         if not as_json:
-            typer.echo(f"episode {episode + 1}: {'success' if score.success else 'failure'}, "
+            verdict = ("success" if score.success
+                       else f"failure (stopped in {score.last_phase!r})")
+            typer.echo(f"episode {episode + 1}: {verdict}, "
                        f"internal force RMS {score.internal_force_rms_N:.2f} N (peak "
                        f"{score.internal_force_peak_N:.2f} N), tilt {score.tilt_deg_max:.1f} "
                        f"deg, reward {score.reward:.1f}")

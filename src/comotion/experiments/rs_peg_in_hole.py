@@ -7,7 +7,8 @@ insertion, the insertion a pose DMP coupled through the contact wrenches on peg 
 the depth checked by robosuite's ``t`` on the observed poses, the peg advanced further under a
 force limit when short, and the hole searched for across the plate's face when the tip is
 blocked on it, :class:`comotion.tasks.robosuite.HoleSearch`) runs for seeded episodes of
-robosuite's randomisation (peg radius 1.5-3 cm, joint noise), three variants side by side on
+robosuite's randomisation (joint noise per episode; the peg's radius, 1.5-3 cm, drawn once
+when the plant is made), three variants side by side on
 the same seeds: uncoupled (``none``), coupled without learning (``coupled``), coupled with the
 coupling term learned by G's ILC (``ilc``); the depth check and search are the same in all
 three. A fourth series runs the ILC variant with a second kind of arm beside a Panda. Each

@@ -143,7 +143,8 @@ def measure_gripper(plant: Any, arm: int) -> GripperGeometry:
         For an arm index outside the plant's arms, or a gripper without finger pads (robosuite's
         null gripper of TwoArmPegInHole).
     """
-    if not isinstance(arm, (int, np.integer)) or not 0 <= arm < len(plant.env.robots):
+    if (isinstance(arm, bool) or not isinstance(arm, (int, np.integer))
+            or not 0 <= arm < len(plant.env.robots)):
         raise InvalidInputError(
             f"arm must be an arm index 0 to {len(plant.env.robots) - 1}, got {arm!r}")
     gripper = plant.env.robots[arm].gripper["right"]
@@ -267,7 +268,15 @@ def choose_grasp(geometry: GripperGeometry, parts: tuple[GraspPart, ...] | list[
 def pot_handle_parts(plant: Any, handle: int) -> list[GraspPart]:
     """The parts of TwoArmLift's pot handle ``handle`` (0 or 1) a gripper may close on, read
     from the live model's geoms, pointing down onto them: the bar (across its thinner
-    horizontal side), then the U's two side bars together, from outside."""
+    horizontal side), then the U's two side bars together, from outside.
+
+    Raises
+    ------
+    InvalidInputError
+        For a handle other than 0 or 1.
+    """
+    if isinstance(handle, bool) or handle not in (0, 1):
+        raise InvalidInputError(f"handle must be 0 or 1, got {handle!r}")
     model, data = plant.model, plant.data
     names = getattr(plant.env.pot, f"handle{handle}_geoms")
     bar = model.geom(next(n for n in names if n.endswith("_c"))).id

@@ -7,7 +7,8 @@ it advances further (*deepen*): peg and plate close along the insertion at ``spe
 the axial contact force grows and stopped at ``push_n`` (the tip leans on what it meets instead
 of ramming it). An advance that makes no progress in ``t`` for ``stall_s`` while the axial force
 exceeds ``contact_n`` is blocked: the tip is on the plate's face. Then the search: each try
-draws the tip back (``backoff_m``), moves the aim across the plate's face to the next offset of
+draws the tip back (``backoff_m``), moves the aim across the plate's face, a further
+``backoff_m`` back, to the next offset of
 a square spiral whose step is the clearance (the hole's half width less the peg's radius: one
 step moves the tip by as much as the hole tolerates) and advances again. Where the blocked
 tip's contact pushes (its line of action, from the wrench on the peg) lies off the peg's axis,

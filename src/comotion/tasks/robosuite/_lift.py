@@ -56,7 +56,8 @@ class LiftParameters:
     lift_m : float
         Height the pot is lifted by, m.
     reach_s, descend_s, grasp_s, lift_s, hold_s : float
-        Durations of the phases, s.
+        Durations of the phases, s (the grasp held longer when a gripper's commands take
+        longer to close it, as robosuite ramps the Jaco's over 10 s).
     settle_s : float
         Duration of the compliant settle between the grasp and the lift, s.
     settle_gain : float
@@ -125,8 +126,9 @@ class LiftSkill:
                            axis=1)
         m = sequencer.run(Phase("reach", len(reach) - 1, follow(reach)), m)
         m = sequencer.run(Phase("descend", len(descend) - 1, follow(descend)), m)
-        m = sequencer.run(Phase("grasp", steps_in(p.grasp_s, self.dt), hold(grasps),
-                                grip=(True, True)), m)
+        closing = max(measure_gripper(plant, arm).closing_periods for arm in range(2))
+        m = sequencer.run(Phase("grasp", max(steps_in(p.grasp_s, self.dt), closing),
+                                hold(grasps), grip=(True, True)), m)
         settled = grasps.copy()
         m = sequencer.run(Phase("settle", steps_in(p.settle_s, self.dt),
                                 self._yielding(settled)), m)

@@ -274,8 +274,8 @@ def peg_in_hole_skill(config: Any) -> PegInHoleSkill:
 
 
 def _peg_size(plant: Any) -> tuple[float, float]:
-    """The peg's radius (robosuite draws it each episode) and half length, m: its cylinder's
-    size."""
+    """The peg's radius (robosuite draws it when it builds the model, once per plant) and half
+    length, m: its cylinder's size."""
     model = plant.model
     body = model.body(_HELD[0]).id
     geom = next(g for g in range(model.ngeom) if model.geom_bodyid[g] == body)
