@@ -13,6 +13,7 @@ part is refused with :class:`GraspGeometryError` naming it, its closing range an
 from __future__ import annotations
 
 import copy
+from collections import deque
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -165,8 +166,7 @@ def _measure(plant: Any, robot: Any) -> GripperGeometry:
     mujoco.mj_copyData(data, model, plant.data)
     site = robot.eef_site_id["right"]
     drive = _Drive(mujoco, model, data, robot, plant.dt)
-    for _ in drive.periods(-1.0):
-        pass
+    drive.run(-1.0)
     axis = _axis(data, site, pads)
     samples = [_sample(model, data, site, pads, axis)]
     samples += [_sample(model, data, site, pads, axis) for _ in drive.periods(1.0)]
@@ -189,6 +189,10 @@ class _Drive:
         self._q0 = data.qpos.copy()
         self._substeps = max(1, int(round(dt / model.opt.timestep)))
         data.ctrl[:] = 0.0
+
+    def run(self, command: float) -> None:
+        """Every period of :meth:`periods` (the gripper opened or closed to its end)."""
+        deque(self.periods(command), maxlen=0)  # consumed for its effect on the simulation
 
     def periods(self, command: float) -> Iterator[None]:
         """Tell the gripper ``command`` (-1 open, +1 close) each period until its commands
