@@ -27,7 +27,7 @@ from ._grippers import (
 )
 from ._handover import HandoverParameters, HandoverSkill, handover_skill
 from ._hole_search import HoleSearch, spiral_offsets
-from ._lift import LiftParameters, LiftSkill, lift_skill
+from ._lift import LiftParameters, LiftSkill, PlacementFit, lift_skill
 from ._media import EpisodeFilm, write_run
 from ._peg_in_hole import (
     PegInHoleParameters,
@@ -75,6 +75,7 @@ __all__ = [
     "LearningCurve",
     "LiftParameters",
     "LiftSkill",
+    "PlacementFit",
     "ObjectFrame",
     "PegInHoleParameters",
     "PegInHoleSkill",

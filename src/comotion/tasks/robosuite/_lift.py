@@ -9,7 +9,13 @@ and the lift starts from the settled commands. The lift-and-hold is a
 demonstration and whatever is learned carry over to every placement of the pot; the arms are
 coupled through the measured wrist wrenches (W_1 - W_2, translation only) and, with
 ``learner="ilc"``, the coupling term is learned by :class:`CouplingILC` from episode to
-episode.
+episode. How much the arms pull on the handles as they take the pot's weight depends on the
+placement (each arm's operational-space compliance changes with its configuration, set by where
+the handles are): the ILC's learned term is therefore kept as a function of the placement, its
+weights linear in features of the grasp line's yaw (1, its change and the change squared from
+the first episode's), fitted over the episodes by recursive least squares to what the ILC
+learned in each; every episode starts from the term that fit predicts for its placement (within
+the yaws learned from so far).
 """
 
 from __future__ import annotations
@@ -19,11 +25,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
-from ...validation import check_number
+from ...validation import check_array, check_int, check_number
 from ._grippers import choose_grasp, measure_gripper, pot_handle_parts
 from ._scoring import EpisodeTrace
 from ._skills import (
@@ -42,7 +48,7 @@ from ._skills import (
     steps_in,
 )
 
-__all__ = ["LiftParameters", "LiftSkill", "lift_skill"]
+__all__ = ["LiftParameters", "LiftSkill", "PlacementFit", "lift_skill"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +72,9 @@ class LiftParameters:
         Force-coupling gain, m/N (0 leaves the arms uncoupled).
     ilc_q, ilc_l : float
         The ILC's filter Q and learning gain L.
+    placement_forgetting : float
+        Forgetting factor of the recursive least-squares fit of the learned term over the
+        placements, in (0, 1] (1 keeps every episode alike).
     """
 
     approach_m: float = 0.10
@@ -80,6 +89,7 @@ class LiftParameters:
     c: float = 0.01
     ilc_q: float = 0.99
     ilc_l: float = 1.0
+    placement_forgetting: float = 0.9
 
     def __post_init__(self) -> None:
         for name in ("approach_m", "lift_m", "reach_s", "descend_s", "grasp_s", "settle_s",
@@ -88,6 +98,8 @@ class LiftParameters:
         for name in ("settle_gain", "c", "ilc_l"):
             check_number(name, getattr(self, name), minimum=0.0)
         check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
+        check_number("placement_forgetting", self.placement_forgetting, minimum=0.0,
+                     maximum=1.0, exclusive_minimum=True)
 
 
 class LiftSkill:
@@ -108,6 +120,10 @@ class LiftSkill:
         c = 0.0 if learner == "none" else p.c
         self.coupled = CooperativePoseDMP(lift_dmps, MeasuredForce(2, 6), c=c, c_rotation=0.0)
         self.ilc = CouplingILC(self.coupled, q=p.ilc_q, l=p.ilc_l) if learner == "ilc" else None
+        self.placement = PlacementFit(self.coupled.learned.weights_.shape, 3,
+                                      p.placement_forgetting)
+        self._reference_yaw: float | None = None
+        self._seen_yaw_changes = (0.0, 0.0)
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
@@ -134,8 +150,43 @@ class LiftSkill:
                                 self._yielding(settled)), m)
         frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
                                                       m.extra["object_orientation"]]))
+        features = self.begin_lift(settled)
         m = self._lift(sequencer, m, frame, frame.poses_in(settled))
+        self.end_lift(features)
         return sequencer.trace(plant.success())
+
+    def begin_lift(self, grasps: ArrayLike) -> NDArray[np.float64]:
+        """Before the lift from ``grasps`` (2, 7), world: with ILC, the coupling's learned term
+        becomes the one the placement fit gives this placement, its yaw change held within
+        those learned from so far (the quadratic fit is not extrapolated). Returns its features
+        (:meth:`placement_features`)."""
+        features = self.placement_features(grasps)
+        if self.ilc is not None:
+            low, high = self._seen_yaw_changes
+            change = min(max(float(features[1]), low), high)
+            self.coupled.learned.weights_ = self.placement.predict([1.0, change, change ** 2])
+        return features
+
+    def end_lift(self, features: ArrayLike) -> None:
+        """After the lift's epoch (the ILC has learned from it): the placement fit takes what
+        was learned at the placement of ``features``; nothing once the ILC stopped learning."""
+        if self.ilc is not None and self.ilc.status_ == "learning":
+            features = check_array("features", features, shape=(3,))
+            self.placement.update(features, self.coupled.learned.weights_)
+            low, high = self._seen_yaw_changes
+            self._seen_yaw_changes = (min(low, features[1]), max(high, features[1]))
+
+    def placement_features(self, grasps: ArrayLike) -> NDArray[np.float64]:
+        """A placement's features from the grasp poses (2, 7) it is lifted from: 1, the change
+        of the grasp line's yaw (arm 1 to arm 2, about the vertical) from the first episode's,
+        rad, wrapped to [-pi, pi), and its square. The first call sets the reference."""
+        grasps = check_array("grasps", grasps, shape=(2, 7))
+        line = grasps[1, :2] - grasps[0, :2]
+        yaw = float(np.arctan2(line[1], line[0]))
+        if self._reference_yaw is None:
+            self._reference_yaw = yaw
+        change = (yaw - self._reference_yaw + np.pi) % (2.0 * np.pi) - np.pi
+        return np.array([1.0, change, change ** 2])
 
     def _yielding(self, poses: NDArray[np.float64]
                   ) -> Callable[[int, Measurement], NDArray[np.float64]]:
@@ -161,6 +212,53 @@ class LiftSkill:
                                  lambda measurement: frame.measurement_in(
                                      pose_measurement(measurement)),
                                  frame.poses_out, m)
+
+
+class PlacementFit:
+    """Weights (of a learned term) as a linear function of a placement's features, fitted by
+    recursive least squares over the episodes.
+
+    ``W(phi) = sum_k phi_k W_k``. Each :meth:`update` with an episode's features ``phi`` and the
+    weights learned in it moves the fit towards them, older episodes weighted down by
+    ``forgetting`` per episode; the prior (``P_0 = diag(prior)``) lets the constant feature
+    take the first episodes' weights nearly in full and the others only as placements differ.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Shape of the weights.
+    n_features : int
+        Features per placement (the first the constant 1).
+    forgetting : float
+        In (0, 1].
+    prior : float
+        Prior variance of the non-constant features' coefficients (the constant's is 1e3).
+    """
+
+    def __init__(self, shape: tuple[int, ...], n_features: int, forgetting: float,
+                 prior: float = 10.0) -> None:
+        n_features = check_int("n_features", n_features, minimum=1)
+        self.forgetting = float(check_number("forgetting", forgetting, minimum=0.0,
+                                             maximum=1.0, exclusive_minimum=True))
+        prior = check_number("prior", prior, minimum=0.0, exclusive_minimum=True)
+        self.coefficients = np.zeros((n_features, *shape))
+        self.covariance = np.diag([1e3] + [float(prior)] * (n_features - 1))
+
+    def predict(self, features: ArrayLike) -> NDArray[np.float64]:
+        """The weights the fit gives a placement's features (n_features,)."""
+        features = check_array("features", features, shape=(len(self.coefficients),))
+        return np.tensordot(features, self.coefficients, axes=1)
+
+    def update(self, features: ArrayLike, weights: ArrayLike) -> None:
+        """Fit the weights learned at a placement with these features (one RLS step);
+        everything is checked before the fit changes."""
+        features = check_array("features", features, shape=(len(self.coefficients),))
+        weights = check_array("weights", weights, shape=self.coefficients.shape[1:])
+        spread = self.covariance @ features
+        gain = spread / (self.forgetting + features @ spread)
+        residual = weights - self.predict(features)
+        self.coefficients += np.multiply.outer(gain, residual)
+        self.covariance = (self.covariance - np.outer(gain, spread)) / self.forgetting
 
 
 def lift_skill(config: Any) -> LiftSkill:
