@@ -5,7 +5,8 @@ to each episode's handle poses; the lift-and-hold a wrench-coupled pose DMP in t
 runs for seeded episodes of robosuite's placement randomisation, three variants side by side on
 the same seeds (the ablations' episodes are the first of the ILC's): uncoupled (``none``),
 coupled through the measured wrist wrenches without learning (``coupled``), and coupled with the
-coupling term learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a second
+coupling term learned by G's ILC (``ilc``; the learned term kept as a function of the
+placement's yaw, see :class:`comotion.tasks.robosuite.PlacementFit`). A fourth series runs the ILC variant with a second
 kind of arm beside a Panda.
 
 Targets (chosen for this task): with ILC, success (robosuite's own check, the pot 10 cm above
