@@ -24,6 +24,13 @@ export MPLBACKEND ?= Agg
 # Small dense problems on 2 shared cores: threaded BLAS oversubscribes and runs up to 100x slower.
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
+# Bytecode caching stays on under make even where the environment turns it off (a
+# PYTHONDONTWRITEBYTECODE of 1): the test suite starts a hundred Python processes (the two
+# workers, CLI and server subprocesses, spawned pools), each of which would otherwise compile
+# every module it imports from source again (numpy, scipy, matplotlib, mujoco and comotion:
+# 3.4 of the 5.2 s CPU of importing comotion's experiments), and pytest would rewrite every
+# test module again in each worker.
+export PYTHONDONTWRITEBYTECODE :=
 # uv uses the machine's python3 and never downloads an interpreter of its own.
 export UV_PYTHON_DOWNLOADS := never
 # robosuite's two-arm tasks need MuJoCo 3 (< 3.10) and numpy < 2, which the main lock's MuJoCo 4
@@ -82,11 +89,19 @@ demo: $(ENV_STAMP) $(RS_STAMP)
 	@echo "report: $(CURDIR)/comotion-report/report.html"
 
 # Two workers: --dist loadgroup keeps every test of one experiment's quick record on one worker
-# (tests/experiments/conftest.py), so the record is made once; tests marked slow start first.
-XDIST := -n 2 --dist loadgroup
+# (tests/experiments/conftest.py), so the record is made once; --no-loadscope-reorder hands the
+# tests out in the order tests/conftest.py gives them (the longest first, tests marked slow
+# before the rest) instead of the largest groups first.
+XDIST := -n 2 --dist loadgroup --no-loadscope-reorder
+RS_INSTALL_LOG := $(UV_HOME)/robosuite-install.log
 
-test: $(ENV_STAMP) $(RS_STAMP)
-	$(BIN)/python -m pytest $(XDIST) -q
+# .venv-robosuite is installed while the main suite runs (mostly downloads and unpacking); its
+# log is printed when the install fails.
+test: $(ENV_STAMP) | $(UV)
+	@$(MAKE) --no-print-directory $(RS_STAMP) > $(RS_INSTALL_LOG) 2>&1 & install=$$!; \
+	$(BIN)/python -m pytest $(XDIST) -q; status=$$?; \
+	if ! wait $$install; then cat $(RS_INSTALL_LOG); exit 1; fi; \
+	exit $$status
 	NUMBA_CACHE_DIR=$(RS_NUMBA_CACHE) $(RS_BIN)/python -m pytest $(XDIST) -q tests/robosuite_tasks tests/test_lock.py \
 		tests/experiments/test_measured_unchanged.py
 
