@@ -25,7 +25,7 @@ export MPLBACKEND ?= Agg
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 # Bytecode caching stays on under make even where the environment turns it off (a
-# PYTHONDONTWRITEBYTECODE of 1): the test suite starts a hundred Python processes (the two
+# PYTHONDONTWRITEBYTECODE of 1): the test suite starts many Python processes (the xdist
 # workers, CLI and server subprocesses, spawned pools), each of which would otherwise compile
 # every module it imports from source again (numpy, scipy, matplotlib, mujoco and comotion:
 # 3.4 of the 5.2 s CPU of importing comotion's experiments), and pytest would rewrite every
