@@ -2,13 +2,11 @@
 failed is let go of and tried again from the hammer measured anew, and the phase an episode
 stopped in reaches its row."""
 
-from typing import ClassVar
-
 import numpy as np
 import pytest
 
 from comotion import InvalidInputError
-from comotion.tasks.robosuite import HandoverParameters, HandoverSkill, _handover, score_episode
+from comotion.tasks.robosuite import HandoverParameters, HandoverSkill, score_episode
 
 robosuite = pytest.mark.robosuite
 
@@ -35,21 +33,9 @@ class _ShortFirst(HandoverSkill):
         return before, grasp
 
 
-class _Recorder(_handover.PhaseSequencer):
-    """The phase sequencer, keeping the name of every phase it runs."""
-
-    names: ClassVar[list[str]] = []
-
-    def run(self, phase, measurement):
-        _Recorder.names.append(phase.name)
-        return super().run(phase, measurement)
-
-
-def _episode(monkeypatch, skill, seed):
+def _episode(skill, seed):
     from comotion.sim.robosuite import RobosuitePlant
 
-    _Recorder.names = []
-    monkeypatch.setattr(_handover, "PhaseSequencer", _Recorder)
     plant = RobosuitePlant("TwoArmHandover", ("Panda", "Panda"), configuration="opposed",
                            seed=seed)
     try:
@@ -59,14 +45,13 @@ def _episode(monkeypatch, skill, seed):
                                 object_geoms=env.hammer.handle_geoms)
     finally:
         plant.close()
-    return trace, held, list(_Recorder.names)
+    return trace, held, skill.phase_names_[-1]
 
 
 @robosuite
-def test_a_failed_handover_grasp_is_let_go_of_and_the_retry_ends_with_the_hammer_held(
-        monkeypatch):
+def test_a_failed_handover_grasp_is_let_go_of_and_the_retry_ends_with_the_hammer_held():
     skill = _ShortFirst(1, learner="ilc", dt=0.05, parameters=HandoverParameters(hold_s=0.5))
-    trace, held, names = _episode(monkeypatch, skill, seed=1)
+    trace, held, names = _episode(skill, seed=1)
     first = names.index("handover grasp")
     assert names[first + 1:first + 3] == ["open after handover grasp",
                                           "back away after handover grasp"]
@@ -79,10 +64,10 @@ def test_a_failed_handover_grasp_is_let_go_of_and_the_retry_ends_with_the_hammer
 
 
 @robosuite
-def test_when_every_try_fails_the_episode_stops_there_and_its_row_says_where(monkeypatch):
+def test_when_every_try_fails_the_episode_stops_there_and_its_row_says_where():
     skill = _ShortFirst(1, learner="coupled", dt=0.05,
                         parameters=HandoverParameters(tries=1, hold_s=0.5))
-    trace, held, names = _episode(monkeypatch, skill, seed=1)
+    trace, held, names = _episode(skill, seed=1)
     row = score_episode(trace).to_dict()
     assert names[-3:] == ["open after handover grasp", "back away after handover grasp",
                           "back away after handover grasp hold"]

@@ -402,3 +402,25 @@ def _sample(model: Any, data: Any, site: int, pads: tuple[list[int], list[int]],
         faces.append(np.mean(points, axis=0))
     width = float((faces[1] - faces[0]) @ world_axis)
     return width, rotation.T @ (0.5 * (faces[0] + faces[1]) - origin)
+
+
+def hammer_handle_part(plant: Any, centre: NDArray[np.float64],
+                       closing: NDArray[np.float64]) -> GraspPart:
+    """TwoArmHandover's hammer handle as a part to close on at ``centre`` (3,), m, on its axis,
+    the pads closing along ``closing`` (3,): its width across ``closing``, read from the live
+    model's handle geom (a box or a cylinder).
+
+    Raises
+    ------
+    InvalidInputError
+        For a misshapen or zero ``centre`` or ``closing``.
+    """
+    centre = check_array("centre", centre, shape=(3,))
+    closing = check_array("closing", closing, shape=(3,))
+    size = float(np.linalg.norm(closing))
+    if size < 1e-9:
+        raise InvalidInputError("closing must be a non-zero direction")
+    closing = closing / size
+    geom = plant.model.geom(plant.env.hammer.handle_geoms[0]).id
+    width = 2.0 * _extent(plant.model, plant.data, geom, closing)
+    return GraspPart("hammer handle", width, centre.copy(), closing)

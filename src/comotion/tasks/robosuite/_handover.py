@@ -23,6 +23,7 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+import pytransform3d.rotations as pr
 from numpy.typing import NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
@@ -30,6 +31,7 @@ from ...dmp import CartesianDMP
 from ...plant import Measurement
 from ...validation import check_int, check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
+from ._grippers import choose_grasp, hammer_handle_part, measure_gripper
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
     UnreachableGoalError,
@@ -129,6 +131,8 @@ class HandoverSkill:
         when every try of arm 0's pick failed, ``"meet"`` when every try of arm 1's grasp
         did, else the unreachable goal's message. (The episode's last phase begun, numbered
         by try, is in its trace's ``last_phase``.)
+    phase_names_ : list of list of str
+        Per episode, the phases begun, in order.
     """
 
     def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
@@ -147,6 +151,7 @@ class HandoverSkill:
                                 divergence_factor=DIVERGENCE_FACTOR)
                     if learner == "ilc" else None)
         self.phases_: list[str] = []
+        self.phase_names_: list[list[str]] = []
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
@@ -155,20 +160,28 @@ class HandoverSkill:
         every try, ends there (a failure, how in :attr:`phases_`)."""
         check_period(self.dt, plant)
         self._plant = plant
-        self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
+        self._grippers = [measure_gripper(plant, arm) for arm in range(2)]
+        self._check_grippers(m)
         try:
             self.phases_.append(self._sequence(sequencer, m))
         except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
+        self.phase_names_.append(list(sequencer.phase_starts))
         return sequencer.trace(plant.success())
+
+    def _check_grippers(self, m: Measurement) -> None:
+        """Refuse (:class:`GraspGeometryError`) a gripper that cannot hold the handle, before
+        anything moves: both arms' grasps chosen on the hammer as it lies."""
+        self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
+        self._arm0_grasp(m)
+        self._arm1_grasp(m)
 
     def _sequence(self, sequencer: PhaseSequencer, m: Measurement) -> str:
         """The phases; returns how the episode ended (see :attr:`phases_`)."""
         p, dt = self.parameters, self.dt
         m = self._moves(sequencer, m, "settle", {})
-        self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
         m, held = self._pick(sequencer, m)
         if not held:
             return "lift"
@@ -254,18 +267,20 @@ class HandoverSkill:
         return centre, axis, env.hammer.handle_length / 2.0
 
     def _arm0_grasp(self, m: Measurement) -> NDArray[np.float64]:
-        """Arm 0's tool pose on the handle by the head, top down, closing across the handle:
+        """Arm 0's tool pose on the handle by the head, top down, the pads closing across the
+        handle with their midpoint on its axis (:func:`choose_grasp` on the measured gripper):
         of the two (the fingers either way round), the one whose wrist turns least from the
         episode's start, both at the grasp and after the turn towards arm 1 (the turn taken
         the short way, up to half a revolution, so the yaw is counted unwrapped)."""
         centre, axis, half = self._hammer()
         across = np.cross(axis, DOWN)
-        across /= np.linalg.norm(across)
-        point = centre + axis * (half - self.parameters.head_gap_m)
+        part = hammer_handle_part(self._plant, centre + axis * (half - self.parameters.head_gap_m),
+                                  across)
         now = self._poses(m)
-        turn = self._turn(now[1, :2] - point[:2], axis)
-        options = [_tool_pose(point, DOWN, sign * across, now[0], self._fingers[0], keep=True)
-                   for sign in (1.0, -1.0)]
+        turn = self._turn(now[1, :2] - part.centre[:2], axis)
+        options = [choose_grasp(self._grippers[0], [part], DOWN,
+                                pr.quaternion_from_matrix(_yaw(angle) @ self._home)).pose
+                   for angle in (0.0, np.pi)]
         yaws = [_yaw_of(pose_to_frame(g)[:3, :3] @ self._home.T) for g in options]
         cost = [max(abs(y), abs(y + turn)) for y in yaws]
         return options[int(np.argmin(cost))]
@@ -304,15 +319,17 @@ class HandoverSkill:
         return float(self._plant.data.site_xpos[self._plant.env.table_top_id][2])
 
     def _arm1_grasp(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Arm 1's tool poses before and on the handle's free end, coming in along it."""
+        """Arm 1's tool poses before and on the handle's free end, coming in along it, the pads
+        closing across the handle with their midpoint on its axis (:func:`choose_grasp` on the
+        measured gripper), the fingers the way round nearer arm 1's orientation now."""
         p = self.parameters
         centre, axis, half = self._hammer()
         along = axis - axis[2] * np.array([0.0, 0.0, 1.0])  # horizontal, towards the head
         along /= np.linalg.norm(along)
         approach = np.cos(p.pitch_rad) * along + np.sin(p.pitch_rad) * DOWN
-        across = np.cross(along, DOWN)
-        grasp = _tool_pose(centre - axis * (half - p.end_depth_m), approach, across,
-                           self._poses(m)[1], self._fingers[1])
+        part = hammer_handle_part(self._plant, centre - axis * (half - p.end_depth_m),
+                                  np.cross(along, DOWN))
+        grasp = choose_grasp(self._grippers[1], [part], approach, self._poses(m)[1, 3:]).pose
         before = grasp.copy()
         before[:3] -= along * p.before_m
         return before, grasp
@@ -370,18 +387,6 @@ def _horizontal(m: Measurement) -> Measurement:
     return Measurement(pose.t, pose.position, wrench, MappingProxyType(dict(pose.extra)))
 
 
-def _finger_axis(plant: Any, arm: int) -> NDArray[np.float64]:
-    """The direction (3,) in arm ``arm``'s tool frame from one finger pad to the other."""
-    model, data = plant.model, plant.data
-    robot = plant.env.robots[arm]
-    geoms = robot.gripper["right"].important_geoms
-    pads = [data.geom_xpos[model.geom(geoms[side][0]).id]
-            for side in ("left_fingerpad", "right_fingerpad")]
-    site = robot.eef_site_id["right"]
-    axis = data.site_xmat[site].reshape(3, 3).T @ (pads[1] - pads[0])
-    return axis / np.linalg.norm(axis)
-
-
 def _yaw(angle: float) -> NDArray[np.float64]:
     """The rotation matrix of ``angle`` rad about the vertical."""
     c, s = np.cos(angle), np.sin(angle)
@@ -391,19 +396,3 @@ def _yaw(angle: float) -> NDArray[np.float64]:
 def _yaw_of(rotation: NDArray[np.float64]) -> float:
     """The angle (rad, -pi to pi) of ``rotation``, a turn about the vertical, about it."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-
-
-def _tool_pose(point: NDArray[np.float64], approach: NDArray[np.float64],
-               closing: NDArray[np.float64], current: NDArray[np.float64],
-               fingers: NDArray[np.float64], keep: bool = False) -> NDArray[np.float64]:
-    """A tool pose at ``point`` whose z axis is ``approach`` and whose fingers (``fingers``,
-    their closing direction in the tool frame) close along ``closing`` (``keep``) or
-    +-``closing``, the sign nearer the ``current`` pose's."""
-    z = approach / np.linalg.norm(approach)
-    now = pose_to_frame(current)[:3, :3] @ fingers
-    x = closing if keep or now @ closing >= 0.0 else -closing
-    world = np.column_stack([x, np.cross(z, x), z])  # the tool frame were the fingers its x
-    f = fingers - fingers[2] * np.array([0.0, 0.0, 1.0])
-    f /= np.linalg.norm(f)
-    in_tool = np.column_stack([f, np.cross([0.0, 0.0, 1.0], f), [0.0, 0.0, 1.0]])
-    return frame_to_pose(frame(point, world @ in_tool.T))
