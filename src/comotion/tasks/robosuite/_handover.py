@@ -47,6 +47,7 @@ from ._skills import (
     demo_line,
     follow,
     hold,
+    minimum_jerk,
     pose_measurement,
     run_coupled_epoch,
     steps_in,
@@ -67,6 +68,12 @@ class HandoverParameters:
         Duration of each move, s.
     settle_s : float
         Holding still after each move and at the start, s.
+    arrive_s : float
+        How much longer a hold after a move lasts at most while a moved tool is still more
+        than ``arrive_m`` from its goal, s (an arm whose controller lags, a Sawyer's, arrives
+        before its gripper closes).
+    arrive_m : float
+        A moved tool within this of its goal has arrived, m.
     grasp_s : float
         Time a gripper is given to close or open, s.
     hold_s : float
@@ -95,6 +102,8 @@ class HandoverParameters:
 
     move_s: float = 2.0
     settle_s: float = 0.15
+    arrive_s: float = 1.0
+    arrive_m: float = 0.005
     grasp_s: float = 0.6
     hold_s: float = 2.0
     above_m: float = 0.10
@@ -110,9 +119,10 @@ class HandoverParameters:
     ilc_l: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("move_s", "settle_s", "grasp_s", "hold_s", "above_m", "lift_m",
+        for name in ("move_s", "settle_s", "arrive_m", "grasp_s", "hold_s", "above_m", "lift_m",
                      "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
+        check_number("arrive_s", self.arrive_s, minimum=0.0)
         check_number("pitch_rad", self.pitch_rad, minimum=0.0, maximum=np.pi / 2)
         check_int("tries", self.tries, minimum=1, maximum=10)
         for name in ("c", "ilc_l"):
@@ -338,7 +348,8 @@ class HandoverSkill:
     def _moves(self, sequencer: PhaseSequencer, m: Measurement, name: str,
                goals: dict[int, NDArray[np.float64]]) -> Measurement:
         """The arms in ``goals`` move by their demonstrated moves, the others hold; then all
-        hold their goals for ``settle_s``."""
+        hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved tool is
+        still more than ``arrive_m`` from its goal."""
         start = self._poses(m)
         targets = start.copy()
         for arm, goal in goals.items():
@@ -349,9 +360,21 @@ class HandoverSkill:
             path = np.repeat(start[np.newaxis], n, axis=0)
             for arm, goal in goals.items():
                 path[:, arm] = self._move.generalise(start[arm], goal)
+                path[:, arm, 3:] = _turning(start[arm, 3:], goal[3:], n)
             m = sequencer.run(Phase(name, n - 1, follow(path)), m)
-        return sequencer.run(Phase(f"{name} hold", steps_in(self.parameters.settle_s, self.dt),
-                                   hold(targets)), m)
+        return sequencer.run(self._arrival(f"{name} hold", targets, list(goals)), m)
+
+    def _arrival(self, name: str, targets: NDArray[np.float64], moved: list[int]) -> Phase:
+        """The hold of ``targets`` (2, 7) after a move of the arms ``moved``: ``settle_s``, then
+        until each moved tool is within ``arrive_m`` of its target, at most ``arrive_s`` more."""
+        p = self.parameters
+        settle = steps_in(p.settle_s, self.dt)
+
+        def arrived(k: int, now: Measurement) -> bool:
+            off = np.linalg.norm(now.position[moved] - targets[moved, :3], axis=1)
+            return k + 1 >= settle and bool(np.all(off <= p.arrive_m))
+        return Phase(name, settle + int(round(p.arrive_s / self.dt)), hold(targets),
+                     until=arrived)
 
     def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
         """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""
@@ -385,6 +408,17 @@ def _horizontal(m: Measurement) -> Measurement:
     wrench = np.zeros((2, 6))
     wrench[:, :2] = pose.force[:, :2]
     return Measurement(pose.t, pose.position, wrench, MappingProxyType(dict(pose.extra)))
+
+
+def _turning(start: NDArray[np.float64], goal: NDArray[np.float64], n: int
+             ) -> NDArray[np.float64]:
+    """``n`` orientations (unit quaternions) from ``start`` to ``goal``, the short way, by the
+    minimum-jerk profile of the moves' positions. The demonstrated move's orientation (its
+    demonstration has none) converges like a spring, most of a turn in the first periods:
+    100 degrees in 0.2 s of arm 0's turn towards arm 1, which a Sawyer's wrist did not follow
+    (it lagged by up to 107 degrees and its tool ended 25 cm off, 12 cm low)."""
+    return np.array([pr.quaternion_slerp(start, goal, s, shortest_path=True)
+                     for s in minimum_jerk(n)])
 
 
 def _yaw(angle: float) -> NDArray[np.float64]:
