@@ -2,8 +2,8 @@
 
 A phase sequence (:class:`PhaseSequencer`): reach (arm 0 above the handle by the head, then
 down), grasp (arm 0 closes), lift (the hammer raised straight up to the meeting height), turn
-(turned about the vertical so that its free handle end points at arm 1, carried to the meeting
-point), meet (arm 1 comes in along the handle, end on, pitched down), grasp (arm 1 closes: both
+(turned in place about the vertical so that its free handle end points at arm 1, the
+orientation slerped by the move's minimum-jerk profile), carry (to the meeting point), meet (arm 1 comes in along the handle, end on, pitched down), grasp (arm 1 closes: both
 hold the hammer), hold (the double hold), release (arm 0 opens and backs off upwards). Each
 grasp is checked by robosuite's own grasp check; a failed one is retried a bounded number of
 times (the gripper opened, backed off, the hammer measured again), each try's phases named with
@@ -220,7 +220,10 @@ class HandoverSkill:
             failed = _named("grasp", attempt)
             if _holds(plant, 0, geoms):
                 m = self._moves(sequencer, m, _named("lift", attempt), {0: self._raised(m)})
-                failed = _named("turn", attempt)
+                in_place = np.concatenate([self._poses(m)[0, :3], self._turned(m)[3:]])
+                m = self._moves(sequencer, m, _named("turn", attempt), {0: in_place},
+                                turn=True)
+                failed = _named("carry", attempt)
                 m = self._moves(sequencer, m, failed, {0: self._turned(m)})
                 if _holds(plant, 0, geoms):
                     return m, True
@@ -346,9 +349,10 @@ class HandoverSkill:
 
     # -- motions -------------------------------------------------------------------------
     def _moves(self, sequencer: PhaseSequencer, m: Measurement, name: str,
-               goals: dict[int, NDArray[np.float64]]) -> Measurement:
-        """The arms in ``goals`` move by their demonstrated moves, the others hold; then all
-        hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved tool is
+               goals: dict[int, NDArray[np.float64]], turn: bool = False) -> Measurement:
+        """The arms in ``goals`` move by their demonstrated moves (a ``turn`` with the
+        orientation slerped by their minimum-jerk profile, :func:`_turning`), the others hold;
+        then all hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved tool is
         still more than ``arrive_m`` from its goal."""
         start = self._poses(m)
         targets = start.copy()
@@ -360,21 +364,13 @@ class HandoverSkill:
             path = np.repeat(start[np.newaxis], n, axis=0)
             for arm, goal in goals.items():
                 path[:, arm] = self._move.generalise(start[arm], goal)
-                path[:, arm, 3:] = _turning(start[arm, 3:], goal[3:], n)
+                if turn:
+                    path[:, arm, 3:] = _turning(start[arm, 3:], goal[3:], n)
             m = sequencer.run(Phase(name, n - 1, follow(path)), m)
-        return sequencer.run(self._arrival(f"{name} hold", targets, list(goals)), m)
-
-    def _arrival(self, name: str, targets: NDArray[np.float64], moved: list[int]) -> Phase:
-        """The hold of ``targets`` (2, 7) after a move of the arms ``moved``: ``settle_s``, then
-        until each moved tool is within ``arrive_m`` of its target, at most ``arrive_s`` more."""
         p = self.parameters
-        settle = steps_in(p.settle_s, self.dt)
-
-        def arrived(k: int, now: Measurement) -> bool:
-            off = np.linalg.norm(now.position[moved] - targets[moved, :3], axis=1)
-            return k + 1 >= settle and bool(np.all(off <= p.arrive_m))
-        return Phase(name, settle + int(round(p.arrive_s / self.dt)), hold(targets),
-                     until=arrived)
+        return sequencer.run(_arrival(f"{name} hold", targets, list(goals),
+                                      steps_in(p.settle_s, self.dt),
+                                      int(round(p.arrive_s / self.dt)), p.arrive_m), m)
 
     def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
         """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""
@@ -383,6 +379,17 @@ class HandoverSkill:
             dmp.start_y, dmp.start_yd, dmp.goal_y = pose, np.zeros(6), pose
         return run_coupled_epoch(sequencer, "double hold", self.coupled, self.ilc,
                                  _horizontal, lambda poses: poses, m)
+
+
+def _arrival(name: str, targets: NDArray[np.float64], arms: list[int], settle: int,
+             longer: int, within_m: float) -> Phase:
+    """The hold of tool poses ``targets`` (2, 7) after a move of the arms ``arms``: ``settle``
+    periods, then until each of those tools is within ``within_m`` m of its target, at most
+    ``longer`` periods more."""
+    def arrived(k: int, now: Measurement) -> bool:
+        off = np.linalg.norm(now.position[arms] - targets[arms, :3], axis=1)
+        return k + 1 >= settle and bool(np.all(off <= within_m))
+    return Phase(name, settle + longer, hold(targets), until=arrived)
 
 
 def _named(phase: str, attempt: int) -> str:
@@ -416,7 +423,9 @@ def _turning(start: NDArray[np.float64], goal: NDArray[np.float64], n: int
     minimum-jerk profile of the moves' positions. The demonstrated move's orientation (its
     demonstration has none) converges like a spring, most of a turn in the first periods:
     100 degrees in 0.2 s of arm 0's turn towards arm 1, which a Sawyer's wrist did not follow
-    (it lagged by up to 107 degrees and its tool ended 25 cm off, 12 cm low)."""
+    (it lagged by up to 107 degrees and its tool ended 25 cm off, 12 cm low). Turned so while
+    carried, a Panda's wrist ran into joint 6's limit: the turn is made in place, then the
+    hammer carried."""
     return np.array([pr.quaternion_slerp(start, goal, s, shortest_path=True)
                      for s in minimum_jerk(n)])
 
