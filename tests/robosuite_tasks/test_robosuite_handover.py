@@ -1,12 +1,19 @@
 """The TwoArmHandover skill's check-and-retry: a grasp that robosuite's own grasp check finds
 failed is let go of and tried again from the hammer measured anew, and the phase an episode
-stopped in reaches its row."""
+stopped in reaches its row; its grasps from the measured gripper (the pads on the handle), a
+Sawyer handing over to a Panda, and a gripper that cannot hold the handle refused."""
 
 import numpy as np
 import pytest
 
 from comotion import InvalidInputError
-from comotion.tasks.robosuite import HandoverParameters, HandoverSkill, score_episode
+from comotion.tasks.robosuite import (
+    GraspGeometryError,
+    HandoverParameters,
+    HandoverSkill,
+    measure_gripper,
+    score_episode,
+)
 
 robosuite = pytest.mark.robosuite
 
@@ -87,3 +94,93 @@ def test_bad_numbers_of_tries_are_refused_in_one_line(make, message):
     with pytest.raises(InvalidInputError) as error:
         make()
     assert str(error.value) == message
+
+
+# The pads' midpoint from the handle's axis when the grasp first holds, m: arm 0 top down (the
+# grip site on the axis, as before, left a Rethink's pads 6.6 mm above it), arm 1 at the end of
+# its pitched approach, which a Panda tracks to 5-6 mm.
+PADS_ON_AXIS_M = {0: 0.004, 1: 0.010}
+
+
+def _pads_off_axis(plant, arm):
+    """How far arm ``arm``'s pads' midpoint lies from the handle's axis, m, and whether it lies
+    within the handle's length."""
+    model, data, env = plant.model, plant.data, plant.env
+    groups = env.robots[arm].gripper["right"].important_geoms
+    mid = np.mean([np.mean([data.geom_xpos[model.geom(g).id] for g in groups[side]], axis=0)
+                   for side in ("left_fingerpad", "right_fingerpad")], axis=0)
+    handle = env.hammer_handle_geom_id
+    axis = data.geom_xmat[handle].reshape(3, 3)[:, 2]
+    along = (mid - data.geom_xpos[handle]) @ axis
+    off = np.linalg.norm(mid - data.geom_xpos[handle] - along * axis)
+    return float(off), abs(along) < env.hammer.handle_length / 2.0
+
+
+@pytest.fixture(scope="module")
+def sawyer_to_panda():
+    """The third placement of seed 7 with a Sawyer as arm 0 and a Panda as arm 1 (the first two
+    drawn and skipped): the trace, the skill and each arm's pads at the first period its grasp
+    held (robosuite's check)."""
+    from comotion.sim.robosuite import RobosuitePlant
+
+    plant = RobosuitePlant("TwoArmHandover", ("Sawyer", "Panda"), configuration="opposed",
+                           seed=7)
+    skill = HandoverSkill("ilc", 0.05, HandoverParameters(hold_s=0.5))
+    pads: dict[int, tuple[float, bool]] = {}
+
+    def on_step(_):
+        env = plant.env
+        for arm in (0, 1):
+            if arm not in pads and env._check_grasp(gripper=env.robots[arm].gripper["right"],
+                                                    object_geoms=env.hammer.handle_geoms):
+                pads[arm] = _pads_off_axis(plant, arm)
+    try:
+        for _ in range(2):
+            plant.new_episode()
+        trace = skill.run_episode(plant, on_step)
+    finally:
+        plant.close()
+    return trace, skill, pads
+
+
+@robosuite
+def test_a_sawyer_hands_the_hammer_to_a_panda_after_turning_it_in_place(sawyer_to_panda):
+    # this placement failed before: the Sawyer's wrist lagged a turn commanded like a spring,
+    # the hammer ended 25 cm off and 12 cm low, out of the Panda's reach
+    trace, skill, _ = sawyer_to_panda
+    assert skill.phases_ == ["release"]
+    assert trace.success
+    names = skill.phase_names_[-1]
+    turn = next(n for n in names if n.startswith("turn"))
+    assert names[names.index(turn) + 2].startswith("carry")  # turned in place, then carried
+
+
+@robosuite
+def test_both_grippers_close_with_their_pads_on_the_handles_axis(sawyer_to_panda):
+    _, _, pads = sawyer_to_panda
+    assert set(pads) == {0, 1}  # the Rethink (arm 0) and the Panda's gripper (arm 1)
+    for arm, (off, within) in pads.items():
+        assert off < PADS_ON_AXIS_M[arm], (arm, off)
+        assert within
+
+
+@robosuite
+def test_a_gripper_that_cannot_hold_the_handle_is_refused_before_anything_moves():
+    from comotion.sim.robosuite import RobosuitePlant
+
+    plant = RobosuitePlant("TwoArmHandover", ("Panda", "UR5e"), configuration="opposed",
+                           seed=7)
+    skill = HandoverSkill("ilc", 0.05)
+    try:
+        with pytest.raises(GraspGeometryError) as error:
+            skill.run_episode(plant)
+        robotiq = measure_gripper(plant, 1)
+        width = 2000.0 * plant.env.hammer.handle_radius  # the box handle lies on a face
+    finally:
+        plant.close()
+    assert str(error.value) == (
+        f"the Robotiq85Gripper cannot hold any part offered: its pads open to "
+        f"{1000 * robotiq.open_width_m:.1f} mm and close to "
+        f"{1000 * robotiq.closed_width_m:.1f} mm (a part must be at least 4 mm wider than "
+        f"closed and 10 mm narrower than open); offered: hammer handle {width:.1f} mm")
+    assert skill.phases_ == [] and skill.phase_names_ == []

@@ -31,7 +31,7 @@ from ...dmp import CartesianDMP
 from ...plant import Measurement
 from ...validation import check_int, check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
-from ._grippers import choose_grasp, hammer_handle_part, measure_gripper
+from ._grippers import GraspPart, choose_grasp, hammer_handle_part, measure_gripper
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
     UnreachableGoalError,
@@ -183,10 +183,10 @@ class HandoverSkill:
 
     def _check_grippers(self, m: Measurement) -> None:
         """Refuse (:class:`GraspGeometryError`) a gripper that cannot hold the handle, before
-        anything moves: both arms' grasps chosen on the hammer as it lies."""
+        anything moves: each arm's grasp chosen on the hammer as it lies."""
         self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
-        self._arm0_grasp(m)
-        self._arm1_grasp(m)
+        for arm, (part, approach) in enumerate((self._arm0_part(), self._arm1_part())):
+            choose_grasp(self._grippers[arm], [part], approach, self._poses(m)[arm, 3:])
 
     def _sequence(self, sequencer: PhaseSequencer, m: Measurement) -> str:
         """The phases; returns how the episode ended (see :attr:`phases_`)."""
@@ -285,12 +285,9 @@ class HandoverSkill:
         of the two (the fingers either way round), the one whose wrist turns least from the
         episode's start, both at the grasp and after the turn towards arm 1 (the turn taken
         the short way, up to half a revolution, so the yaw is counted unwrapped)."""
-        centre, axis, half = self._hammer()
-        across = np.cross(axis, DOWN)
-        part = hammer_handle_part(self._plant, centre + axis * (half - self.parameters.head_gap_m),
-                                  across)
+        part, _ = self._arm0_part()
         now = self._poses(m)
-        turn = self._turn(now[1, :2] - part.centre[:2], axis)
+        turn = self._turn(now[1, :2] - part.centre[:2], self._hammer()[1])
         options = [choose_grasp(self._grippers[0], [part], DOWN,
                                 pr.quaternion_from_matrix(_yaw(angle) @ self._home)).pose
                    for angle in (0.0, np.pi)]
@@ -335,17 +332,30 @@ class HandoverSkill:
         """Arm 1's tool poses before and on the handle's free end, coming in along it, the pads
         closing across the handle with their midpoint on its axis (:func:`choose_grasp` on the
         measured gripper), the fingers the way round nearer arm 1's orientation now."""
+        part, approach = self._arm1_part()
+        grasp = choose_grasp(self._grippers[1], [part], approach, self._poses(m)[1, 3:]).pose
+        along = approach - approach[2] * np.array([0.0, 0.0, 1.0])
+        before = grasp.copy()
+        before[:3] -= along / np.linalg.norm(along) * self.parameters.before_m
+        return before, grasp
+
+    def _arm0_part(self) -> tuple[GraspPart, NDArray[np.float64]]:
+        """Where arm 0 takes the handle (by the head, closing across it) and its approach."""
+        centre, axis, half = self._hammer()
+        return (hammer_handle_part(self._plant,
+                                   centre + axis * (half - self.parameters.head_gap_m),
+                                   np.cross(axis, DOWN)), DOWN)
+
+    def _arm1_part(self) -> tuple[GraspPart, NDArray[np.float64]]:
+        """Where arm 1 takes the handle (in from its free end, closing across it) and its
+        approach: along the handle towards the head, pitched down by ``pitch_rad``."""
         p = self.parameters
         centre, axis, half = self._hammer()
         along = axis - axis[2] * np.array([0.0, 0.0, 1.0])  # horizontal, towards the head
         along /= np.linalg.norm(along)
         approach = np.cos(p.pitch_rad) * along + np.sin(p.pitch_rad) * DOWN
-        part = hammer_handle_part(self._plant, centre - axis * (half - p.end_depth_m),
-                                  np.cross(along, DOWN))
-        grasp = choose_grasp(self._grippers[1], [part], approach, self._poses(m)[1, 3:]).pose
-        before = grasp.copy()
-        before[:3] -= along * p.before_m
-        return before, grasp
+        return (hammer_handle_part(self._plant, centre - axis * (half - p.end_depth_m),
+                                   np.cross(along, DOWN)), approach)
 
     # -- motions -------------------------------------------------------------------------
     def _moves(self, sequencer: PhaseSequencer, m: Measurement, name: str,
