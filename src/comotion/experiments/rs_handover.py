@@ -3,8 +3,8 @@
 The TwoArmHandover skill of :mod:`comotion.tasks.robosuite` (a phase sequence: arm 0 reaches
 the handle by the head and grasps it, lifts the hammer, turns its free end towards arm 1 in
 place and carries it to the meeting point, arm 1 comes in end on and grasps (each grasp from
-the arm's measured gripper, the pads' midpoint on the handle's axis), both hold it coupled through the horizontal wrist forces,
-arm 0 lets go and backs off; a grasp robosuite's grasp check finds failed is let go of and
+the arm's measured gripper, the pads' midpoint on the handle's axis), both hold it coupled
+through the horizontal wrist forces, arm 0 lets go and backs off; a grasp robosuite's grasp check finds failed is let go of and
 tried again, up to three times per arm, and each failed episode's row names the phase it
 stopped in) runs for seeded episodes of robosuite's randomisation (hammer
 placement and yaw, handle 10-25 cm long), three variants side by side on the same seeds:

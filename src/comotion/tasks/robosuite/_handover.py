@@ -2,9 +2,13 @@
 
 A phase sequence (:class:`PhaseSequencer`): reach (arm 0 above the handle by the head, then
 down), grasp (arm 0 closes), lift (the hammer raised straight up to the meeting height), turn
-(turned in place about the vertical so that its free handle end points at arm 1, the
-orientation slerped by the move's minimum-jerk profile), carry (to the meeting point), meet (arm 1 comes in along the handle, end on, pitched down), grasp (arm 1 closes: both
-hold the hammer), hold (the double hold), release (arm 0 opens and backs off upwards). Each
+(in place about the vertical, so that its free handle end points at arm 1, the orientation
+slerped by the move's minimum-jerk profile), carry (to the meeting point), meet (arm 1 comes
+in along the handle, end on, pitched down), grasp (arm 1 closes: both hold the hammer), hold
+(the double hold), release (arm 0 opens and backs off upwards). Each grasp puts the pads'
+midpoint on the handle's axis, from the arm's gripper measured in the live model
+(:func:`measure_gripper`, :func:`choose_grasp`); a gripper that cannot hold the handle is
+refused before anything moves. Each
 grasp is checked by robosuite's own grasp check; a failed one is retried a bounded number of
 times (the gripper opened, backed off, the hammer measured again), each try's phases named with
 its number (``"handover grasp 2"``). Every move is a demonstrated minimum-jerk line
@@ -362,8 +366,8 @@ class HandoverSkill:
                goals: dict[int, NDArray[np.float64]], turn: bool = False) -> Measurement:
         """The arms in ``goals`` move by their demonstrated moves (a ``turn`` with the
         orientation slerped by their minimum-jerk profile, :func:`_turning`), the others hold;
-        then all hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved tool is
-        still more than ``arrive_m`` from its goal."""
+        then all hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved
+        tool is still more than ``arrive_m`` from its goal."""
         start = self._poses(m)
         targets = start.copy()
         for arm, goal in goals.items():
