@@ -7,9 +7,9 @@ the arm's measured gripper, the pads' midpoint on the handle's axis), both hold 
 through the horizontal wrist forces, arm 0 lets go and backs off; a grasp robosuite's grasp
 check finds failed is let go of and tried again, up to three times per arm, and each failed
 episode's row names the phase it stopped in) runs for seeded episodes of robosuite's
-randomisation (hammer placement and yaw, handle 10-25 cm long), three variants side by side on the same seeds:
-uncoupled (``none``), coupled without learning (``coupled``), coupled with the coupling term
-learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a second kind of arm
+randomisation (hammer placement and yaw, handle 10-25 cm long), three variants side by side
+on the same seeds: uncoupled (``none``), coupled without learning (``coupled``), coupled with
+the coupling term learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a second kind of arm
 beside a Panda.
 
 Targets (chosen for this task): with ILC, robosuite's own success (arm 1 alone holds the
