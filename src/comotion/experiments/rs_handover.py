@@ -9,8 +9,8 @@ check finds failed is let go of and tried again, up to three times per arm, and 
 episode's row names the phase it stopped in) runs for seeded episodes of robosuite's
 randomisation (hammer placement and yaw, handle 10-25 cm long), three variants side by side
 on the same seeds: uncoupled (``none``), coupled without learning (``coupled``), coupled with
-the coupling term learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a second kind of arm
-beside a Panda.
+the coupling term learned by G's ILC (``ilc``). A fourth series runs the ILC variant with a
+second kind of arm beside a Panda.
 
 Targets (chosen for this task): with ILC, robosuite's own success (arm 1 alone holds the
 handle, the hammer above 10 cm) in >= 90 % of the episodes, with both pairs of arms; the ILC's
