@@ -5,6 +5,7 @@ Sawyer handing over to a Panda, and a gripper that cannot hold the handle refuse
 
 import numpy as np
 import pytest
+import pytransform3d.rotations as pr
 
 from comotion import InvalidInputError
 from comotion.tasks.robosuite import (
@@ -100,6 +101,9 @@ def test_bad_numbers_of_tries_are_refused_in_one_line(make, message):
 # grip site on the axis, as before, left a Rethink's pads 6.6 mm above it), arm 1 at the end of
 # its pitched approach, which a Panda tracks to 5-6 mm.
 PADS_ON_AXIS_M = {0: 0.004, 1: 0.010}
+# arm 0's wrist behind its commanded orientation in the turn: 101-107 degrees commanded like a
+# spring, 51 degrees slerped by the minimum-jerk profile (a Sawyer, this placement)
+MAX_LAG_DEG = 75.0
 
 
 def _pads_off_axis(plant, arm):
@@ -127,8 +131,12 @@ def sawyer_to_panda():
                            seed=7)
     skill = HandoverSkill("ilc", 0.05, HandoverParameters(hold_s=0.5))
     pads: dict[int, tuple[float, bool]] = {}
+    lags: list[float] = []  # per trace row, arm 0's commanded orientation from its measured, rad
 
-    def on_step(_):
+    def on_step(m):
+        q = pr.concatenate_quaternions(m.extra["target_orientation"][0],
+                                       pr.q_conj(m.extra["orientation"][0]))
+        lags.append(pr.axis_angle_from_quaternion(q)[3])
         env = plant.env
         for arm in (0, 1):
             if arm not in pads and env._check_grasp(gripper=env.robots[arm].gripper["right"],
@@ -140,14 +148,19 @@ def sawyer_to_panda():
         trace = skill.run_episode(plant, on_step)
     finally:
         plant.close()
-    return trace, skill, pads
+    starts = sorted(skill.phase_starts_[-1].items(), key=lambda item: item[1])
+    turning = [lags[start:end] for (name, start), (_, end) in zip(starts, starts[1:])
+               if name.startswith("turn")]  # the turns and their holds, every try
+    return trace, skill, pads, max(max(rows) for rows in turning)
 
 
 @robosuite
 def test_a_sawyer_hands_the_hammer_to_a_panda_after_turning_it_in_place(sawyer_to_panda):
-    # this placement failed before: the Sawyer's wrist lagged a turn commanded like a spring,
-    # the hammer ended 25 cm off and 12 cm low, out of the Panda's reach
-    trace, skill, _ = sawyer_to_panda
+    # the turn was commanded like a spring (most of it in the first periods): the Sawyer's wrist
+    # lagged it by up to 107 degrees in this placement and, after two episodes run, its tool
+    # ended 25 cm off and 12 cm low, out of the Panda's reach
+    trace, skill, _, lag = sawyer_to_panda
+    assert np.degrees(lag) < MAX_LAG_DEG
     assert skill.phases_ == ["release"]
     assert trace.success
     names = skill.phase_names_[-1]
@@ -157,7 +170,7 @@ def test_a_sawyer_hands_the_hammer_to_a_panda_after_turning_it_in_place(sawyer_t
 
 @robosuite
 def test_both_grippers_close_with_their_pads_on_the_handles_axis(sawyer_to_panda):
-    _, _, pads = sawyer_to_panda
+    _, _, pads, _ = sawyer_to_panda
     assert set(pads) == {0, 1}  # the Rethink (arm 0) and the Panda's gripper (arm 1)
     for arm, (off, within) in pads.items():
         assert off < PADS_ON_AXIS_M[arm], (arm, off)

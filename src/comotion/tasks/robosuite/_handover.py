@@ -147,6 +147,8 @@ class HandoverSkill:
         by try, is in its trace's ``last_phase``.)
     phase_names_ : list of list of str
         Per episode, the phases begun, in order.
+    phase_starts_ : list of dict
+        Per episode, each phase's first row in the episode's trace (by name).
     """
 
     def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
@@ -166,6 +168,7 @@ class HandoverSkill:
                     if learner == "ilc" else None)
         self.phases_: list[str] = []
         self.phase_names_: list[list[str]] = []
+        self.phase_starts_: list[dict[str, int]] = []
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
@@ -183,6 +186,7 @@ class HandoverSkill:
         except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
         self.phase_names_.append(list(sequencer.phase_starts))
+        self.phase_starts_.append(dict(sequencer.phase_starts))
         return sequencer.trace(plant.success())
 
     def _check_grippers(self, m: Measurement) -> None:
