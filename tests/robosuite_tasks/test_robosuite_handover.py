@@ -101,8 +101,9 @@ def test_bad_numbers_of_tries_are_refused_in_one_line(make, message):
 # grip site on the axis, as before, left a Rethink's pads 6.6 mm above it), arm 1 at the end of
 # its pitched approach, which a Panda tracks to 5-6 mm.
 PADS_ON_AXIS_M = {0: 0.004, 1: 0.010}
-# arm 0's wrist behind its commanded orientation in the turn: 101-107 degrees commanded like a
-# spring, 51 degrees slerped by the minimum-jerk profile (a Sawyer, this placement)
+# arm 0's wrist behind its commanded orientation in the turn: 107 degrees commanded like a
+# spring (measured at a period of the turn, so at least that), 51 degrees slerped by the
+# minimum-jerk profile (a Sawyer, this placement)
 MAX_LAG_DEG = 75.0
 
 
