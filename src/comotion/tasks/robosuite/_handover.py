@@ -10,8 +10,9 @@ midpoint on the handle's axis, from the arm's gripper measured in the live model
 (:func:`measure_gripper`, :func:`choose_grasp`); a gripper that cannot hold the handle is
 refused before anything moves. Each grasp is checked by robosuite's own grasp check; a failed
 one is retried a bounded number of times (the gripper opened, backed off, the hammer measured
-again), each try's phases named with its number (``"handover grasp 2"``). Every move is a demonstrated minimum-jerk line
-(:class:`DemonstratedMove`) generalised to the phase's start and goal. During the double hold
+again), each try's phases named with its number (``"handover grasp 2"``). Every move is a
+demonstrated minimum-jerk line (:class:`DemonstratedMove`) generalised to the phase's start and
+goal, held after it until the moved tools arrive. During the double hold
 the arms are a :class:`comotion.coupling.CooperativePoseDMP` coupled through the horizontal
 wrist forces, the squeeze or pull through the hammer (its weight, shared unequally because the
 head is heavy, loads the vertical); with ``learner="ilc"`` G's ILC learns F_c from episode to
