@@ -2,13 +2,17 @@
 
 A phase sequence (:class:`PhaseSequencer`): reach (arm 0 above the handle by the head, then
 down), grasp (arm 0 closes), lift (the hammer raised straight up to the meeting height), turn
-(turned about the vertical so that its free handle end points at arm 1, carried to the meeting
-point), meet (arm 1 comes in along the handle, end on, pitched down), grasp (arm 1 closes: both
-hold the hammer), hold (the double hold), release (arm 0 opens and backs off upwards). Each
-grasp is checked by robosuite's own grasp check; a failed one is retried a bounded number of
-times (the gripper opened, backed off, the hammer measured again), each try's phases named with
-its number (``"handover grasp 2"``). Every move is a demonstrated minimum-jerk line
-(:class:`DemonstratedMove`) generalised to the phase's start and goal. During the double hold
+(in place about the vertical, so that its free handle end points at arm 1, the orientation
+slerped by the move's minimum-jerk profile), carry (to the meeting point), meet (arm 1 comes
+in along the handle, end on, pitched down), grasp (arm 1 closes: both hold the hammer), hold
+(the double hold), release (arm 0 opens and backs off upwards). Each grasp puts the pads'
+midpoint on the handle's axis, from the arm's gripper measured in the live model
+(:func:`measure_gripper`, :func:`choose_grasp`); a gripper that cannot hold the handle is
+refused before anything moves. Each grasp is checked by robosuite's own grasp check; a failed
+one is retried a bounded number of times (the gripper opened, backed off, the hammer measured
+again), each try's phases named with its number (``"handover grasp 2"``). Every move is a
+demonstrated minimum-jerk line (:class:`DemonstratedMove`) generalised to the phase's start and
+goal, held after it until the moved tools arrive. During the double hold
 the arms are a :class:`comotion.coupling.CooperativePoseDMP` coupled through the horizontal
 wrist forces, the squeeze or pull through the hammer (its weight, shared unequally because the
 head is heavy, loads the vertical); with ``learner="ilc"`` G's ILC learns F_c from episode to
@@ -23,6 +27,7 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+import pytransform3d.rotations as pr
 from numpy.typing import NDArray
 
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
@@ -30,6 +35,7 @@ from ...dmp import CartesianDMP
 from ...plant import Measurement
 from ...validation import check_int, check_number
 from ._frames import frame, frame_to_pose, pose_to_frame
+from ._grippers import GraspPart, choose_grasp, hammer_handle_part, measure_gripper
 from ._peg_in_hole import (
     DIVERGENCE_FACTOR,
     UnreachableGoalError,
@@ -45,6 +51,7 @@ from ._skills import (
     demo_line,
     follow,
     hold,
+    minimum_jerk,
     pose_measurement,
     run_coupled_epoch,
     steps_in,
@@ -65,6 +72,12 @@ class HandoverParameters:
         Duration of each move, s.
     settle_s : float
         Holding still after each move and at the start, s.
+    arrive_s : float
+        How much longer a hold after a move lasts at most while a moved tool is still more
+        than ``arrive_m`` from its goal, s (an arm whose controller lags, a Sawyer's, arrives
+        before its gripper closes).
+    arrive_m : float
+        A moved tool within this of its goal has arrived, m.
     grasp_s : float
         Time a gripper is given to close or open, s.
     hold_s : float
@@ -93,6 +106,8 @@ class HandoverParameters:
 
     move_s: float = 2.0
     settle_s: float = 0.15
+    arrive_s: float = 1.0
+    arrive_m: float = 0.005
     grasp_s: float = 0.6
     hold_s: float = 2.0
     above_m: float = 0.10
@@ -108,9 +123,10 @@ class HandoverParameters:
     ilc_l: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("move_s", "settle_s", "grasp_s", "hold_s", "above_m", "lift_m",
+        for name in ("move_s", "settle_s", "arrive_m", "grasp_s", "hold_s", "above_m", "lift_m",
                      "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
+        check_number("arrive_s", self.arrive_s, minimum=0.0)
         check_number("pitch_rad", self.pitch_rad, minimum=0.0, maximum=np.pi / 2)
         check_int("tries", self.tries, minimum=1, maximum=10)
         for name in ("c", "ilc_l"):
@@ -129,6 +145,10 @@ class HandoverSkill:
         when every try of arm 0's pick failed, ``"meet"`` when every try of arm 1's grasp
         did, else the unreachable goal's message. (The episode's last phase begun, numbered
         by try, is in its trace's ``last_phase``.)
+    phase_names_ : list of list of str
+        Per episode, the phases begun, in order.
+    phase_starts_ : list of dict
+        Per episode, each phase's first row in the episode's trace (by name).
     """
 
     def __init__(self, learner: str, dt: float, parameters: HandoverParameters | None = None
@@ -147,6 +167,8 @@ class HandoverSkill:
                                 divergence_factor=DIVERGENCE_FACTOR)
                     if learner == "ilc" else None)
         self.phases_: list[str] = []
+        self.phase_names_: list[list[str]] = []
+        self.phase_starts_: list[dict[str, int]] = []
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
@@ -155,20 +177,29 @@ class HandoverSkill:
         every try, ends there (a failure, how in :attr:`phases_`)."""
         check_period(self.dt, plant)
         self._plant = plant
-        self._fingers = [_finger_axis(plant, arm) for arm in range(2)]
         sequencer = PhaseSequencer(plant, on_step)
         m = sequencer.start(plant.new_episode())
+        self._grippers = [measure_gripper(plant, arm) for arm in range(2)]
+        self._check_grippers(m)
         try:
             self.phases_.append(self._sequence(sequencer, m))
         except UnreachableGoalError as stop:
             self.phases_.append(str(stop))
+        self.phase_names_.append(list(sequencer.phase_starts))
+        self.phase_starts_.append(dict(sequencer.phase_starts))
         return sequencer.trace(plant.success())
+
+    def _check_grippers(self, m: Measurement) -> None:
+        """Refuse (:class:`GraspGeometryError`) a gripper that cannot hold the handle, before
+        anything moves: each arm's grasp chosen on the hammer as it lies."""
+        self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
+        for arm, (part, approach) in enumerate((self._arm0_part(), self._arm1_part())):
+            choose_grasp(self._grippers[arm], [part], approach, self._poses(m)[arm, 3:])
 
     def _sequence(self, sequencer: PhaseSequencer, m: Measurement) -> str:
         """The phases; returns how the episode ended (see :attr:`phases_`)."""
         p, dt = self.parameters, self.dt
         m = self._moves(sequencer, m, "settle", {})
-        self._home = pose_to_frame(self._poses(m)[0])[:3, :3]
         m, held = self._pick(sequencer, m)
         if not held:
             return "lift"
@@ -197,7 +228,10 @@ class HandoverSkill:
             failed = _named("grasp", attempt)
             if _holds(plant, 0, geoms):
                 m = self._moves(sequencer, m, _named("lift", attempt), {0: self._raised(m)})
-                failed = _named("turn", attempt)
+                in_place = np.concatenate([self._poses(m)[0, :3], self._turned(m)[3:]])
+                m = self._moves(sequencer, m, _named("turn", attempt), {0: in_place},
+                                turn=True)
+                failed = _named("carry", attempt)
                 m = self._moves(sequencer, m, failed, {0: self._turned(m)})
                 if _holds(plant, 0, geoms):
                     return m, True
@@ -254,18 +288,17 @@ class HandoverSkill:
         return centre, axis, env.hammer.handle_length / 2.0
 
     def _arm0_grasp(self, m: Measurement) -> NDArray[np.float64]:
-        """Arm 0's tool pose on the handle by the head, top down, closing across the handle:
+        """Arm 0's tool pose on the handle by the head, top down, the pads closing across the
+        handle with their midpoint on its axis (:func:`choose_grasp` on the measured gripper):
         of the two (the fingers either way round), the one whose wrist turns least from the
         episode's start, both at the grasp and after the turn towards arm 1 (the turn taken
         the short way, up to half a revolution, so the yaw is counted unwrapped)."""
-        centre, axis, half = self._hammer()
-        across = np.cross(axis, DOWN)
-        across /= np.linalg.norm(across)
-        point = centre + axis * (half - self.parameters.head_gap_m)
+        part, _ = self._arm0_part()
         now = self._poses(m)
-        turn = self._turn(now[1, :2] - point[:2], axis)
-        options = [_tool_pose(point, DOWN, sign * across, now[0], self._fingers[0], keep=True)
-                   for sign in (1.0, -1.0)]
+        turn = self._turn(now[1, :2] - part.centre[:2], self._hammer()[1])
+        options = [choose_grasp(self._grippers[0], [part], DOWN,
+                                pr.quaternion_from_matrix(_yaw(angle) @ self._home)).pose
+                   for angle in (0.0, np.pi)]
         yaws = [_yaw_of(pose_to_frame(g)[:3, :3] @ self._home.T) for g in options]
         cost = [max(abs(y), abs(y + turn)) for y in yaws]
         return options[int(np.argmin(cost))]
@@ -304,24 +337,41 @@ class HandoverSkill:
         return float(self._plant.data.site_xpos[self._plant.env.table_top_id][2])
 
     def _arm1_grasp(self, m: Measurement) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Arm 1's tool poses before and on the handle's free end, coming in along it."""
+        """Arm 1's tool poses before and on the handle's free end, coming in along it, the pads
+        closing across the handle with their midpoint on its axis (:func:`choose_grasp` on the
+        measured gripper), the fingers the way round nearer arm 1's orientation now."""
+        part, approach = self._arm1_part()
+        grasp = choose_grasp(self._grippers[1], [part], approach, self._poses(m)[1, 3:]).pose
+        along = approach - approach[2] * np.array([0.0, 0.0, 1.0])
+        before = grasp.copy()
+        before[:3] -= along / np.linalg.norm(along) * self.parameters.before_m
+        return before, grasp
+
+    def _arm0_part(self) -> tuple[GraspPart, NDArray[np.float64]]:
+        """Where arm 0 takes the handle (by the head, closing across it) and its approach."""
+        centre, axis, half = self._hammer()
+        return (hammer_handle_part(self._plant,
+                                   centre + axis * (half - self.parameters.head_gap_m),
+                                   np.cross(axis, DOWN)), DOWN)
+
+    def _arm1_part(self) -> tuple[GraspPart, NDArray[np.float64]]:
+        """Where arm 1 takes the handle (in from its free end, closing across it) and its
+        approach: along the handle towards the head, pitched down by ``pitch_rad``."""
         p = self.parameters
         centre, axis, half = self._hammer()
         along = axis - axis[2] * np.array([0.0, 0.0, 1.0])  # horizontal, towards the head
         along /= np.linalg.norm(along)
         approach = np.cos(p.pitch_rad) * along + np.sin(p.pitch_rad) * DOWN
-        across = np.cross(along, DOWN)
-        grasp = _tool_pose(centre - axis * (half - p.end_depth_m), approach, across,
-                           self._poses(m)[1], self._fingers[1])
-        before = grasp.copy()
-        before[:3] -= along * p.before_m
-        return before, grasp
+        return (hammer_handle_part(self._plant, centre - axis * (half - p.end_depth_m),
+                                   np.cross(along, DOWN)), approach)
 
     # -- motions -------------------------------------------------------------------------
     def _moves(self, sequencer: PhaseSequencer, m: Measurement, name: str,
-               goals: dict[int, NDArray[np.float64]]) -> Measurement:
-        """The arms in ``goals`` move by their demonstrated moves, the others hold; then all
-        hold their goals for ``settle_s``."""
+               goals: dict[int, NDArray[np.float64]], turn: bool = False) -> Measurement:
+        """The arms in ``goals`` move by their demonstrated moves (a ``turn`` with the
+        orientation slerped by their minimum-jerk profile, :func:`_turning`), the others hold;
+        then all hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved
+        tool is still more than ``arrive_m`` from its goal."""
         start = self._poses(m)
         targets = start.copy()
         for arm, goal in goals.items():
@@ -332,9 +382,13 @@ class HandoverSkill:
             path = np.repeat(start[np.newaxis], n, axis=0)
             for arm, goal in goals.items():
                 path[:, arm] = self._move.generalise(start[arm], goal)
+                if turn:
+                    path[:, arm, 3:] = _turning(start[arm, 3:], goal[3:], n)
             m = sequencer.run(Phase(name, n - 1, follow(path)), m)
-        return sequencer.run(Phase(f"{name} hold", steps_in(self.parameters.settle_s, self.dt),
-                                   hold(targets)), m)
+        p = self.parameters
+        return sequencer.run(_arrival(f"{name} hold", targets, list(goals),
+                                      steps_in(p.settle_s, self.dt),
+                                      int(round(p.arrive_s / self.dt)), p.arrive_m), m)
 
     def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
         """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""
@@ -343,6 +397,17 @@ class HandoverSkill:
             dmp.start_y, dmp.start_yd, dmp.goal_y = pose, np.zeros(6), pose
         return run_coupled_epoch(sequencer, "double hold", self.coupled, self.ilc,
                                  _horizontal, lambda poses: poses, m)
+
+
+def _arrival(name: str, targets: NDArray[np.float64], arms: list[int], settle: int,
+             longer: int, within_m: float) -> Phase:
+    """The hold of tool poses ``targets`` (2, 7) after a move of the arms ``arms``: ``settle``
+    periods, then until each of those tools is within ``within_m`` m of its target, at most
+    ``longer`` periods more."""
+    def arrived(k: int, now: Measurement) -> bool:
+        off = np.linalg.norm(now.position[arms] - targets[arms, :3], axis=1)
+        return k + 1 >= settle and bool(np.all(off <= within_m))
+    return Phase(name, settle + longer, hold(targets), until=arrived)
 
 
 def _named(phase: str, attempt: int) -> str:
@@ -370,16 +435,17 @@ def _horizontal(m: Measurement) -> Measurement:
     return Measurement(pose.t, pose.position, wrench, MappingProxyType(dict(pose.extra)))
 
 
-def _finger_axis(plant: Any, arm: int) -> NDArray[np.float64]:
-    """The direction (3,) in arm ``arm``'s tool frame from one finger pad to the other."""
-    model, data = plant.model, plant.data
-    robot = plant.env.robots[arm]
-    geoms = robot.gripper["right"].important_geoms
-    pads = [data.geom_xpos[model.geom(geoms[side][0]).id]
-            for side in ("left_fingerpad", "right_fingerpad")]
-    site = robot.eef_site_id["right"]
-    axis = data.site_xmat[site].reshape(3, 3).T @ (pads[1] - pads[0])
-    return axis / np.linalg.norm(axis)
+def _turning(start: NDArray[np.float64], goal: NDArray[np.float64], n: int
+             ) -> NDArray[np.float64]:
+    """``n`` orientations (unit quaternions) from ``start`` to ``goal``, the short way, by the
+    minimum-jerk profile of the moves' positions. The demonstrated move's orientation (its
+    demonstration has none) converges like a spring, most of a turn in the first periods:
+    100 degrees in 0.2 s of arm 0's turn towards arm 1, which a Sawyer's wrist did not follow
+    (it lagged by up to 107 degrees and its tool ended 25 cm off, 12 cm low). Turned so while
+    carried, a Panda's wrist ran into joint 6's limit: the turn is made in place, then the
+    hammer carried."""
+    return np.array([pr.quaternion_slerp(start, goal, s, shortest_path=True)
+                     for s in minimum_jerk(n)])
 
 
 def _yaw(angle: float) -> NDArray[np.float64]:
@@ -391,19 +457,3 @@ def _yaw(angle: float) -> NDArray[np.float64]:
 def _yaw_of(rotation: NDArray[np.float64]) -> float:
     """The angle (rad, -pi to pi) of ``rotation``, a turn about the vertical, about it."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-
-
-def _tool_pose(point: NDArray[np.float64], approach: NDArray[np.float64],
-               closing: NDArray[np.float64], current: NDArray[np.float64],
-               fingers: NDArray[np.float64], keep: bool = False) -> NDArray[np.float64]:
-    """A tool pose at ``point`` whose z axis is ``approach`` and whose fingers (``fingers``,
-    their closing direction in the tool frame) close along ``closing`` (``keep``) or
-    +-``closing``, the sign nearer the ``current`` pose's."""
-    z = approach / np.linalg.norm(approach)
-    now = pose_to_frame(current)[:3, :3] @ fingers
-    x = closing if keep or now @ closing >= 0.0 else -closing
-    world = np.column_stack([x, np.cross(z, x), z])  # the tool frame were the fingers its x
-    f = fingers - fingers[2] * np.array([0.0, 0.0, 1.0])
-    f /= np.linalg.norm(f)
-    in_tool = np.column_stack([f, np.cross([0.0, 0.0, 1.0], f), [0.0, 0.0, 1.0]])
-    return frame_to_pose(frame(point, world @ in_tool.T))
