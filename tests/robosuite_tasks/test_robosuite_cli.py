@@ -43,6 +43,11 @@ def test_one_lift_episode_writes_rows_summary_key_frames_and_video(tmp_path, cap
     (["TwoArmLift", "--learner", "hebbian"], "unknown learner 'hebbian'; valid learners: none, "
                                              "coupled, ilc"),
     (["TwoArmLift", "--episodes", "0"], "--episodes must be an integer >= 1, got 0"),
+    (["TwoArmLift", "--grippers", "Robotiq140Gripper", "Hand"], "unknown gripper 'Hand'; valid "
+     "grippers: default, BDGripper, FourierLeftHand, FourierRightHand, InspireLeftHand, "
+     "InspireRightHand, JacoThreeFingerDexterousGripper, JacoThreeFingerGripper, PandaGripper, "
+     "RethinkGripper, Robotiq140Gripper, Robotiq85Gripper, RobotiqThreeFingerDexterousGripper, "
+     "RobotiqThreeFingerGripper, WipingGripper, XArm7Gripper"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, message, capsys):
     assert main(["robosuite", "run", *argv]) == 2

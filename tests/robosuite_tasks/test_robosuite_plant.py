@@ -193,3 +193,26 @@ def test_a_diverged_simulation_ends_the_episode_with_the_reason():
             plant.step(m.position, orientations=m.extra["orientation"])
     finally:
         plant.close()
+
+
+def test_another_gripper_on_an_arm_and_the_refusals():
+    plant = RobosuitePlant("TwoArmLift", ("UR5e", "Panda"), seed=0,
+                           grippers=("Robotiq140Gripper", "default"))
+    try:
+        names = [type(r.gripper["right"]).__name__ for r in plant.env.robots]
+        assert names == ["Robotiq140Gripper", "PandaGripper"]  # the Panda keeps its own
+        assert plant.grippers == ("Robotiq140Gripper", "default")
+    finally:
+        plant.close()
+    with pytest.raises(UnknownNameError) as error:
+        RobosuitePlant("TwoArmLift", ("UR5e", "UR5e"), grippers=("Robotiq141Gripper", "default"))
+    message = str(error.value)
+    assert message.startswith("unknown gripper 'Robotiq141Gripper'; valid grippers: default, ")
+    assert "Robotiq140Gripper, Robotiq85Gripper" in message
+    with pytest.raises(InvalidInputError) as error:
+        RobosuitePlant("TwoArmPegInHole", ("Panda", "Panda"), grippers=("default", "default"))
+    assert str(error.value) == ("TwoArmPegInHole takes no grippers (robosuite fixes the peg and "
+                                "the plate to the hands), got ['default', 'default']")
+    with pytest.raises(InvalidInputError) as error:
+        RobosuitePlant("TwoArmLift", ("Panda", "Panda"), grippers="PandaGripper")
+    assert str(error.value) == "grippers must be two gripper names, got 'PandaGripper'"

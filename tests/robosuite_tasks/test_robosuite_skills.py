@@ -81,7 +81,8 @@ def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
     skill = LiftSkill("none", plant.dt, p)
     seen: list = []
     trace = skill.run_episode(plant, seen.append)
-    grasped = round((p.reach_s + p.descend_s + p.grasp_s) / plant.dt)  # samples from 0
+    closed = next(i for i, m in enumerate(seen) if m.extra["gripper_closed"].all())
+    grasped = closed + round(p.grasp_s / plant.dt) - 1  # the grasp's last sample
     settled = grasped + round(p.settle_s / plant.dt)
     squeeze = internal_force(np.array([m.force for m in seen]),
                              np.array([m.position for m in seen]))

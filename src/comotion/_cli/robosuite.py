@@ -21,6 +21,10 @@ def run(
     robots: Annotated[tuple[str, str], typer.Option(
         "--robots", help="The two arms: Panda, Sawyer, IIWA, UR5e, Kinova3 or Jaco.")
     ] = ("Panda", "Panda"),
+    grippers: Annotated[tuple[str, str] | None, typer.Option(
+        "--grippers", help="The two arms' grippers, robosuite's gripper classes (e.g. "
+                           "Robotiq140Gripper) or default (the arm's own); default: both "
+                           "the arms' own.")] = None,
     configuration: Annotated[str, typer.Option(
         "--configuration", help="parallel (side by side) or opposed (facing).")] = "parallel",
     episodes: Annotated[int, typer.Option("--episodes", help="Episodes to run (>= 1).")] = 10,
@@ -52,7 +56,8 @@ def run(
 
     try:
         result = run_episodes(task, robots, episodes=n, seed=seed, configuration=configuration,
-                              learner=learner, on_step=film, on_episode=line)
+                              learner=learner, on_step=film, on_episode=line,
+                              grippers=grippers)
         files = [] if out is None else [str(p) for p in write_run(result, out, film)]
     finally:
         if film is not None:

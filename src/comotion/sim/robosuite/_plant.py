@@ -118,6 +118,9 @@ class RobosuitePlant:
         Control rate, Hz (the period ``dt = 1 / control_freq``).
     seed : int, optional
         Seed of robosuite's placement randomisation (object poses at each new episode).
+    grippers : pair of str, optional
+        Each arm's gripper, one of robosuite's gripper classes (e.g. ``"Robotiq140Gripper"``)
+        or ``"default"`` (the arm's own); None: both the arms' own.
 
     Attributes
     ----------
@@ -134,7 +137,8 @@ class RobosuitePlant:
 
     def __init__(self, task: str = "TwoArmLift", robots: tuple[str, str] | list[str] = (
             "Panda", "Panda"), *, configuration: str = "parallel", control_freq: float = 20.0,
-            seed: int | None = None) -> None:
+            seed: int | None = None, grippers: tuple[str, str] | list[str] | None = None
+            ) -> None:
         self.task = _check_name("task", task, tuple(TASKS))
         if isinstance(robots, str) or len(robots) != 2:
             raise InvalidInputError(f"robots must be two robot names, got {robots!r}")
@@ -143,7 +147,16 @@ class RobosuitePlant:
         self.control_freq = check_number("control_freq", control_freq, minimum=1.0,
                                          maximum=500.0)
         self.seed = None if seed is None else check_int("seed", seed, minimum=0)
+        if grippers is not None and (isinstance(grippers, str) or len(grippers) != 2):
+            raise InvalidInputError(f"grippers must be two gripper names, got {grippers!r}")
+        if grippers is not None and self.task == "TwoArmPegInHole":
+            raise InvalidInputError("TwoArmPegInHole takes no grippers (robosuite fixes the peg "
+                                    f"and the plate to the hands), got {list(grippers)!r}")
         robosuite = _import_robosuite()
+        valid = ("default", *sorted(str(g) for g in robosuite.ALL_GRIPPERS if g is not None))
+        self.grippers = (None if grippers is None
+                         else tuple(_check_name("gripper", g, valid) for g in grippers))
+        choice = {} if self.grippers is None else {"gripper_types": list(self.grippers)}
         import mujoco  # robosuite's own (a MuJoCo 3 release, see docs/robosuite.md)
 
         self._mujoco = mujoco
@@ -152,7 +165,7 @@ class RobosuitePlant:
             controller_configs=[_controller_config(robosuite, r) for r in self.robots],
             has_renderer=False, has_offscreen_renderer=False, use_camera_obs=False,
             control_freq=self.control_freq, ignore_done=True, hard_reset=False,
-            seed=self.seed)
+            seed=self.seed, **choice)
         self.dt = 1.0 / self.control_freq
         self._gripper_closed = np.zeros(self.n_agents, dtype=bool)
         self._bind()

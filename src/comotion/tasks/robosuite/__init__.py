@@ -9,7 +9,9 @@ peg-in-hole skill checks its depth and searches for the hole when the peg lands 
 (:class:`HoleSearch`, :func:`spiral_offsets`, :func:`line_of_action`). The shared
 parts (:class:`DemonstratedMove`, :class:`PhaseSequencer`, :class:`ObjectFrame`) build further
 skills; :func:`measure_gripper` measures a gripper's pads in the live model and
-:func:`choose_grasp` picks the part of an object it can hold. Nothing here imports
+:func:`choose_grasp` picks the part of an object it can hold; :func:`clearance_height` how
+high its open fingers must pass over an object, :class:`TrackingCorrection` cancels a
+controller's steady tracking error in free motion. Nothing here imports
 robosuite: the plant does, when it is made.
 """
 
@@ -21,7 +23,9 @@ from ._grippers import (
     GraspPart,
     GripperGeometry,
     choose_grasp,
+    clearance_height,
     measure_gripper,
+    object_boxes,
     pad_gap,
     pot_handle_parts,
 )
@@ -55,6 +59,7 @@ from ._skills import (
     minimum_jerk,
     pose_measurement,
 )
+from ._tracking import TrackingCorrection
 
 __all__ = [
     "LEARNERS",
@@ -82,9 +87,11 @@ __all__ = [
     "PhaseSequencer",
     "RunResult",
     "SkillConfig",
+    "TrackingCorrection",
     "UnreachableGoalError",
     "check_reachable",
     "choose_grasp",
+    "clearance_height",
     "contact_wrench",
     "handover_skill",
     "internal_force",
@@ -94,6 +101,7 @@ __all__ = [
     "make_skill",
     "measure_gripper",
     "minimum_jerk",
+    "object_boxes",
     "pad_gap",
     "peg_in_hole_skill",
     "pose_measurement",

@@ -20,13 +20,15 @@ __all__ = ["LEARNERS", "SKILLS", "EpisodeSkill", "SkillConfig", "make_skill"]
 
 @dataclass(frozen=True)
 class SkillConfig:
-    """What a skill factory is told: the task, the arms and the learner."""
+    """What a skill factory is told: the task, the arms, the learner and the seed, and the
+    grippers when not the arms' own (None)."""
 
     task: str
     robots: tuple[str, str]
     configuration: str
     learner: str
     seed: int
+    grippers: tuple[str, str] | None = None
 
 
 class EpisodeSkill(Protocol):

@@ -15,7 +15,7 @@ from __future__ import annotations
 import copy
 from collections import deque
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 from weakref import WeakKeyDictionary
 
@@ -27,7 +27,8 @@ from ..._errors import InvalidInputError
 from ...validation import check_array
 
 __all__ = ["GraspChoice", "GraspGeometryError", "GraspPart", "GripperGeometry", "choose_grasp",
-           "measure_gripper", "pad_gap", "pot_handle_parts"]
+           "clearance_height", "measure_gripper", "object_boxes", "pad_gap",
+           "pot_handle_parts"]
 
 _SETTLE_S = 0.5          # after its commands reach their end, the fingers are given this, s
 _MAX_PERIODS = 1000      # bound on the periods a gripper's commands take to reach their end
@@ -63,6 +64,10 @@ class GripperGeometry:
     closing_periods : int
         Control periods robosuite's commands take from open to closed (it ramps some grippers'
         commands: a grasp must be held at least this long, plus the fingers' travel).
+    open_extent_m : ndarray (k, 2)
+        The open gripper's shape: for each corner of its collision geoms' bounding boxes, its
+        distance from the tool's z axis and how far it lies beyond the grip site along that
+        axis (negative: above the grip site, towards the wrist), m.
     """
 
     gripper: str
@@ -71,6 +76,12 @@ class GripperGeometry:
     centres_m: NDArray[np.float64]
     pad_height_m: float
     closing_periods: int = 1
+    open_extent_m: NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 2)))
+
+    @property
+    def finger_depth_m(self) -> float:
+        """How far the open fingers reach beyond the grip site along the tool's z axis, m."""
+        return float(self.open_extent_m[:, 1].max())
 
     @property
     def open_width_m(self) -> float:
@@ -168,13 +179,16 @@ def _measure(plant: Any, robot: Any) -> GripperGeometry:
     drive = _Drive(mujoco, model, data, robot, plant.dt)
     drive.run(-1.0)
     axis = _axis(data, site, pads)
+    corners = _tool_corners(model, data, site, [model.geom(g).id for g in gripper.contact_geoms])
     samples = [_sample(model, data, site, pads, axis)]
     samples += [_sample(model, data, site, pads, axis) for _ in drive.periods(1.0)]
     z = data.site_xmat[site].reshape(3, 3)[:, 2]
     height = 2.0 * min(_extent(model, data, g, z) for side in pads for g in side)
     return GripperGeometry(type(gripper).__name__, axis, np.array([s[0] for s in samples]),
                            np.array([s[1] for s in samples]), float(height),
-                           _periods(gripper, 1.0))
+                           _periods(gripper, 1.0),
+                           np.column_stack([np.linalg.norm(corners[:, :2], axis=1),
+                                            corners[:, 2]]))
 
 
 class _Drive:
@@ -374,6 +388,20 @@ def _extent(model: Any, data: Any, geom: int, direction: NDArray[np.float64]) ->
     return float(np.sum(np.abs(rotation.T @ direction) * half))
 
 
+def _corners(model: Any, data: Any, geom: int) -> NDArray[np.float64]:
+    """The eight corners (8, 3) of a geom's bounding box, world frame, m."""
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    local = model.geom_aabb[geom, :3] + signs * model.geom_aabb[geom, 3:]
+    return data.geom_xpos[geom] + local @ data.geom_xmat[geom].reshape(3, 3).T
+
+
+def _tool_corners(model: Any, data: Any, site: int, geoms: list[int]) -> NDArray[np.float64]:
+    """The bounding-box corners (8 n, 3) of ``geoms`` in the tool (site) frame, m."""
+    rotation = data.site_xmat[site].reshape(3, 3)
+    world = np.concatenate([_corners(model, data, g) for g in geoms])
+    return (world - data.site_xpos[site]) @ rotation
+
+
 def _aabb_centre(model: Any, data: Any, geom: int) -> NDArray[np.float64]:
     """The world position of a geom's bounding-box centre, m."""
     return data.geom_xpos[geom] + data.geom_xmat[geom].reshape(3, 3) @ model.geom_aabb[geom, :3]
@@ -402,3 +430,47 @@ def _sample(model: Any, data: Any, site: int, pads: tuple[list[int], list[int]],
         faces.append(np.mean(points, axis=0))
     width = float((faces[1] - faces[0]) @ world_axis)
     return width, rotation.T @ (0.5 * (faces[0] + faces[1]) - origin)
+
+
+def object_boxes(plant: Any, obj: Any) -> NDArray[np.float64]:
+    """The bounding boxes of a robosuite object's collision geoms (``obj.contact_geoms``) now:
+    (n, 15) rows of centre (3), rotation (9, row-major, world from box) and half sizes (3), m."""
+    model, data = plant.model, plant.data
+    rows = []
+    for name in obj.contact_geoms:
+        g = model.geom(name).id
+        rotation = data.geom_xmat[g].reshape(3, 3)
+        rows.append(np.concatenate([_aabb_centre(model, data, g), rotation.ravel(),
+                                    model.geom_aabb[g, 3:]]))
+    return np.array(rows)
+
+
+def clearance_height(geometry: GripperGeometry, start: NDArray[np.float64],
+                     goal: NDArray[np.float64], boxes: NDArray[np.float64],
+                     margin_m: float = 0.01, samples: int = 200) -> float:
+    """The least tool height (world z, m) at which the open gripper, pointing down, passes at
+    least ``margin_m`` above every box (:func:`object_boxes`) on a horizontal move of the tool
+    from ``start`` (3,) to ``goal`` (3,) (their x, y; ``-inf`` when it passes over none).
+
+    Each corner of the open gripper (``geometry.open_extent_m``) may be turned anywhere about
+    the tool's axis on the way, so it sweeps a disc of its distance from the axis: where that
+    disc, ``margin_m`` wider, overlaps a box's footprint, the corner must pass ``margin_m``
+    above the box's top.
+    """
+    start = check_array("start", start, shape=(3,))
+    goal = check_array("goal", goal, shape=(3,))
+    boxes = check_array("boxes", boxes, shape=(None, 15))
+    s = np.linspace(0.0, 1.0, samples + 1)
+    path = start[:2] + s[:, None] * (goal[:2] - start[:2])
+    radius, depth = geometry.open_extent_m.T
+    height = -np.inf
+    for box in boxes:
+        centre, rotation, half = box[:3], box[3:12].reshape(3, 3), box[12:]
+        top = centre[2] + float(np.abs(rotation[2]) @ half)
+        local = (np.column_stack([path, np.full(len(path), centre[2])]) - centre) @ rotation
+        outside = (local - np.clip(local, -half, half)) @ rotation.T
+        nearest = float(np.linalg.norm(outside[:, :2], axis=1).min())
+        over = radius + margin_m > nearest
+        if over.any():
+            height = max(height, top + margin_m + float(depth[over].max()))
+    return height

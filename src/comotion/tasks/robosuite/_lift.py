@@ -24,7 +24,13 @@ from numpy.typing import NDArray
 from ...coupling import CooperativePoseDMP, CouplingILC, MeasuredForce
 from ...plant import Measurement
 from ...validation import check_number
-from ._grippers import choose_grasp, measure_gripper, pot_handle_parts
+from ._grippers import (
+    choose_grasp,
+    clearance_height,
+    measure_gripper,
+    object_boxes,
+    pot_handle_parts,
+)
 from ._scoring import EpisodeTrace
 from ._skills import (
     DemonstratedMove,
@@ -34,13 +40,13 @@ from ._skills import (
     check_period,
     check_skill,
     demo_line,
-    follow,
     hold,
     minimum_jerk,
     pose_measurement,
     run_coupled_epoch,
     steps_in,
 )
+from ._tracking import TrackingCorrection
 
 __all__ = ["LiftParameters", "LiftSkill", "lift_skill"]
 
@@ -52,7 +58,15 @@ class LiftParameters:
     Attributes
     ----------
     approach_m : float
-        Height of the pre-grasp pose above each handle, m.
+        Least height of the pre-grasp pose above each grasp, m (higher where the straight
+        reach to it would bring the open fingers within 1 cm of the pot).
+    align_s, align_tolerance_m : float
+        At the pre-grasp and at the grasp pose, the tools are held (the tracking loop
+        integrating) until each is within ``align_tolerance_m`` (m) of its target, at most
+        ``align_s`` (s).
+    tracking_gain, tracking_bound_m : float
+        The tracking loop's (:class:`TrackingCorrection`) share of the error integrated per
+        period and the bound of its offsets, m.
     lift_m : float
         Height the pot is lifted by, m.
     reach_s, descend_s, grasp_s, lift_s, hold_s : float
@@ -69,6 +83,10 @@ class LiftParameters:
     """
 
     approach_m: float = 0.10
+    align_s: float = 3.0
+    align_tolerance_m: float = 0.003
+    tracking_gain: float = 0.3
+    tracking_bound_m: float = 0.15
     lift_m: float = 0.20
     reach_s: float = 2.0
     descend_s: float = 1.0
@@ -82,11 +100,14 @@ class LiftParameters:
     ilc_l: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("approach_m", "lift_m", "reach_s", "descend_s", "grasp_s", "settle_s",
+        for name in ("approach_m", "align_s", "align_tolerance_m", "tracking_bound_m",
+                     "lift_m", "reach_s", "descend_s", "grasp_s", "settle_s",
                      "lift_s", "hold_s"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
         for name in ("settle_gain", "c", "ilc_l"):
             check_number(name, getattr(self, name), minimum=0.0)
+        check_number("tracking_gain", self.tracking_gain, minimum=0.0, maximum=1.0,
+                     exclusive_minimum=True)
         check_number("ilc_q", self.ilc_q, minimum=0.0, maximum=1.0, exclusive_minimum=True)
 
 
@@ -119,23 +140,39 @@ class LiftSkill:
         m = sequencer.start(plant.new_episode())
         start = pose_measurement(m).position
         grasps = _grasp_poses(plant, start)
-        above = grasps.copy()
-        above[:, 2] += p.approach_m
-        reach = np.stack([self._reach.generalise(start[i], above[i]) for i in range(2)], axis=1)
+        rise, above = _approach(plant, start, grasps, p.approach_m)
+        tracking = TrackingCorrection(gain=p.tracking_gain, bound_m=p.tracking_bound_m)
+        if not np.array_equal(rise, start):
+            up = np.stack([self._descend.generalise(start[i], rise[i]) for i in range(2)],
+                          axis=1)
+            m = sequencer.run(Phase("rise", len(up) - 1, tracking.following(up)), m)
+        reach = np.stack([self._reach.generalise(rise[i], above[i]) for i in range(2)], axis=1)
         descend = np.stack([self._descend.generalise(above[i], grasps[i]) for i in range(2)],
                            axis=1)
-        m = sequencer.run(Phase("reach", len(reach) - 1, follow(reach)), m)
-        m = sequencer.run(Phase("descend", len(descend) - 1, follow(descend)), m)
+        m = sequencer.run(Phase("reach", len(reach) - 1, tracking.following(reach)), m)
+        m = self._align(sequencer, "align above", tracking, above, m)
+        m = sequencer.run(Phase("descend", len(descend) - 1, tracking.following(descend)), m)
+        m = self._align(sequencer, "align", tracking, grasps, m)
+        error = float(tracking.errors(grasps, m).max())
+        tracking.freeze()
+        settled = tracking.corrected(grasps)
         closing = max(measure_gripper(plant, arm).closing_periods for arm in range(2))
         m = sequencer.run(Phase("grasp", max(steps_in(p.grasp_s, self.dt), closing),
-                                hold(grasps), grip=(True, True)), m)
-        settled = grasps.copy()
+                                hold(settled.copy()), grip=(True, True)), m)
         m = sequencer.run(Phase("settle", steps_in(p.settle_s, self.dt),
                                 self._yielding(settled)), m)
         frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
                                                       m.extra["object_orientation"]]))
         m = self._lift(sequencer, m, frame, frame.poses_in(settled))
-        return sequencer.trace(plant.success())
+        return sequencer.trace(plant.success(), task_measures={"tracking_error_m": error})
+
+    def _align(self, sequencer: PhaseSequencer, name: str, tracking: TrackingCorrection,
+               poses: NDArray[np.float64], m: Measurement) -> Measurement:
+        """Hold ``poses`` with the tracking loop integrating until every tool is within
+        ``align_tolerance_m`` of its target (at most ``align_s``)."""
+        p = self.parameters
+        return sequencer.run(Phase(name, steps_in(p.align_s, self.dt), tracking.holding(poses),
+                                   until=tracking.settled(poses, p.align_tolerance_m)), m)
 
     def _yielding(self, poses: NDArray[np.float64]
                   ) -> Callable[[int, Measurement], NDArray[np.float64]]:
@@ -187,3 +224,23 @@ def _grasp_poses(plant: Any, start: NDArray[np.float64]) -> NDArray[np.float64]:
     down = np.array([0.0, 0.0, -1.0])
     return np.stack([choose_grasp(measure_gripper(plant, arm), pot_handle_parts(plant, arm),
                                   down, start[arm, 3:]).pose for arm in range(2)])
+
+
+def _approach(plant: Any, start: NDArray[np.float64], grasps: NDArray[np.float64],
+              approach_m: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Each arm's pose after the rise and its pre-grasp pose, (2, 7) each. The pre-grasp is
+    straight above the grasp, at least ``approach_m`` higher and as high as the arm's open
+    gripper (measured) must be to pass 1 cm over the pot on the way from the start
+    (:func:`clearance_height`), at most the workspace's top. An arm starting lower than that
+    rises straight up to the pre-grasp's height first (else its rise pose is its start), so
+    the reach across and the descent keep the open fingers off the handle."""
+    boxes = object_boxes(plant, plant.env.pot)
+    top = plant.workspace[1][:, 2]
+    rise, above = start.copy(), grasps.copy()
+    for arm in range(2):
+        clear = clearance_height(measure_gripper(plant, arm), start[arm, :3], grasps[arm, :3],
+                                 boxes)
+        above[arm, 2] = min(max(clear, grasps[arm, 2] + approach_m), top[arm])
+        if start[arm, 2] < clear:
+            rise[arm, 2] = above[arm, 2]
+    return rise, above

@@ -45,21 +45,24 @@ class RunResult:
                                      "window": c.window},
             "tilt_deg_max": float(c.tilt_deg_max.max()),
             "reward_mean": sum(s.reward for s in self.scores) / len(self.scores),
+            "grippers": None if self.config.grippers is None else list(self.config.grippers),
         }
 
 
 def run_episodes(task: str, robots: tuple[str, str], *, episodes: int, seed: int = 0,
                  configuration: str = "parallel", learner: str = "ilc",
                  on_step: StepHook | None = None,
-                 on_episode: Callable[[int, EpisodeScore], None] | None = None) -> RunResult:
+                 on_episode: Callable[[int, EpisodeScore], None] | None = None,
+                 grippers: tuple[str, str] | None = None) -> RunResult:
     """Run ``episodes`` episodes of the task's skill on a :class:`RobosuitePlant` seeded with
     ``seed`` (robosuite's placement randomisation draws each episode's object poses), learning
-    across them, and score each.
+    across them, and score each. ``grippers`` names each arm's gripper (robosuite's gripper
+    classes, or ``"default"``); None keeps the arms' own.
 
     Raises
     ------
     UnknownNameError
-        For a task without a skill, an unknown robot, configuration or learner.
+        For a task without a skill, an unknown robot, gripper, configuration or learner.
     RobosuiteUnavailableError
         When robosuite is not installed here.
     """
@@ -69,9 +72,13 @@ def run_episodes(task: str, robots: tuple[str, str], *, episodes: int, seed: int
     seed = check_int("seed", seed, minimum=0)
     if isinstance(robots, str) or len(robots) != 2:
         raise InvalidInputError(f"robots must be two robot names, got {robots!r}")
-    config = SkillConfig(task, (robots[0], robots[1]), configuration, learner, seed)
+    if grippers is not None and (isinstance(grippers, str) or len(grippers) != 2):
+        raise InvalidInputError(f"grippers must be two gripper names, got {grippers!r}")
+    config = SkillConfig(task, (robots[0], robots[1]), configuration, learner, seed,
+                         None if grippers is None else (grippers[0], grippers[1]))
     skill = make_skill(config)
-    plant = RobosuitePlant(task, config.robots, configuration=configuration, seed=seed)
+    plant = RobosuitePlant(task, config.robots, configuration=configuration, seed=seed,
+                           grippers=config.grippers)
     scores = []
     try:
         for episode in range(episodes):
