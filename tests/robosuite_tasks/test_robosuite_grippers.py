@@ -1,14 +1,16 @@
 """Grasp geometry measured from robosuite's grippers in the live model, the grasp chosen from
 it, and a lift with an IIWA (Robotiq 140 gripper) whose pads now close on the pot's handle bar
-(its pads lie 3 cm above its grip site: a grip site on the bar held it by the pads' edges)."""
+(its pads lie 3 cm above its grip site: a grip site on the bar held it by the pads' edges); the
+open gripper's shape, the approach height it needs over the pot and the outer tracking loop
+that takes a Sawyer as arm 1 onto its grasp."""
 
 import numpy as np
 import pytest
 import pytransform3d.rotations as pr
 
 from comotion import InvalidInputError
-from comotion.sim.robosuite import RobosuitePlant
 from comotion.plant import Measurement
+from comotion.sim.robosuite import RobosuitePlant
 from comotion.tasks.robosuite import (
     GraspGeometryError,
     GripperGeometry,
@@ -17,7 +19,6 @@ from comotion.tasks.robosuite import (
     choose_grasp,
     clearance_height,
     measure_gripper,
-    object_boxes,
     pad_gap,
     pot_handle_parts,
     tilt_deg,
@@ -181,7 +182,7 @@ def test_the_iiwa_pre_grasp_keeps_its_open_fingers_off_the_pot_until_it_closes()
                 return
             for c in plant.data.contact[:plant.data.ncon]:
                 pair = {int(c.geom1), int(c.geom2)}
-                touched += [arm for arm in range(2) if pair & pot and pair & grippers[arm]]
+                touched.extend(arm for arm in range(2) if pair & pot and pair & grippers[arm])
 
         trace = LiftSkill("ilc", plant.dt).run_episode(plant, on_step)
         assert touched == []
