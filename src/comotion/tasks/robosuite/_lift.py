@@ -1,10 +1,13 @@
 """TwoArmLift: both arms reach the pot's handles, grasp, settle, lift it together and hold it.
 
 Each arm's reach and descent are DMPs demonstrated once (minimum-jerk paths) and generalised
-per episode to the observed handle poses. Closing the grippers pulls each tool off its
-commanded pose and leaves a squeeze in the handles that changes with the placement; in the
-settle each tool yields to the force on it (the pot still on the table) until it is relieved,
-and the lift starts from the settled commands. The lift-and-hold is a
+per episode to the observed handle poses; the pre-grasp height comes from the open gripper's
+measured shape (an arm starting too low rises first), and above the handles and at the grasp
+poses an outer tracking loop takes each tool onto its target before the grippers close.
+Closing the grippers pulls each tool off its commanded pose and leaves a squeeze in the
+handles that changes with the placement; in the settle each tool yields to the force on it
+(the pot still on the table) until it is relieved, and the lift starts from the settled
+commands. The lift-and-hold is a
 :class:`CooperativePoseDMP` of both arms in the pot's frame at the end of the settle, so the
 demonstration and whatever is learned carry over to every placement of the pot; the arms are
 coupled through the measured wrist wrenches (W_1 - W_2, translation only) and, with
@@ -132,8 +135,10 @@ class LiftSkill:
 
     def run_episode(self, plant: Any, on_step: Callable[[Measurement], None] | None = None
                     ) -> EpisodeTrace:
-        """One episode from ``plant.new_episode()``: reach, descend, grasp, settle, lift,
-        hold."""
+        """One episode from ``plant.new_episode()``: rise (for an arm starting below what its
+        open fingers need to pass over the pot), reach, align above the handles, descend, align
+        at the grasp poses, grasp, settle, lift, hold. The trace's ``task_measures`` hold
+        ``tracking_error_m``, the largest tool error left when the grippers close, m."""
         check_period(self.dt, plant)
         p = self.parameters
         sequencer = PhaseSequencer(plant, on_step)
