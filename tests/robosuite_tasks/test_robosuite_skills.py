@@ -72,7 +72,7 @@ def test_lift_parameters_name_a_bad_field():
 @pytest.mark.robosuite
 def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
     """Closing the grippers pulls each tool off its commanded pose (the handle centres itself
-    between the fingers), a force of several newtons on each; in the settle each tool yields
+    between the fingers), a force of up to a few newtons on each; in the settle each tool yields
     to the force on it, and the lift starts from where the handles hold the tools."""
     from comotion.sim.robosuite import RobosuitePlant
 
@@ -88,11 +88,14 @@ def test_the_settle_relieves_the_squeeze_the_grasp_leaves_before_the_lift():
                              np.array([m.position for m in seen]))
     before = np.linalg.norm(seen[grasped].force, axis=1)
     after = np.linalg.norm(seen[settled].force, axis=1)
-    assert before.min() > 2.0  # what the lift started with before the settle
+    # what the lift started with before the settle: 0.5-1.4 N here with the tools aligned to
+    # 3 mm before closing (2-4 N without the alignment)
+    assert before.min() > 0.4
     assert after.max() < 0.5 and np.all(after < before / 5.0)
     assert abs(squeeze[settled]) < 0.3
     start = seen[settled].extra["target_3d"]
-    assert np.linalg.norm(start - seen[grasped].extra["target_3d"], axis=1).min() > 0.001
+    # each command yielded by its force over the OSC's stiffness (about 1.5 N/mm): 0.2-1 mm
+    assert np.linalg.norm(start - seen[grasped].extra["target_3d"], axis=1).min() > 0.0001
     np.testing.assert_allclose(seen[settled + 1].extra["target_3d"][:, :2], start[:, :2],
                                atol=1e-4)  # the lift goes up from there
     assert trace.held.sum() == round((p.lift_s + p.hold_s) / plant.dt)
