@@ -3,6 +3,8 @@ failed is let go of and tried again from the hammer measured anew, and the phase
 stopped in reaches its row; its grasps from the measured gripper (the pads on the handle), a
 Sawyer handing over to a Panda, and a gripper that cannot hold the handle refused."""
 
+import itertools
+
 import numpy as np
 import pytest
 import pytransform3d.rotations as pr
@@ -150,7 +152,7 @@ def sawyer_to_panda():
     finally:
         plant.close()
     starts = sorted(skill.phase_starts_[-1].items(), key=lambda item: item[1])
-    turning = [lags[start:end] for (name, start), (_, end) in zip(starts, starts[1:])
+    turning = [lags[start:end] for (name, start), (_, end) in itertools.pairwise(starts)
                if name.startswith("turn")]  # the turns and their holds, every try
     return trace, skill, pads, max(max(rows) for rows in turning)
 

@@ -6,8 +6,8 @@ runs for seeded episodes of robosuite's placement randomisation, three variants 
 the same seeds (the ablations' episodes are the first of the ILC's): uncoupled (``none``),
 coupled through the measured wrist wrenches without learning (``coupled``), and coupled with the
 coupling term learned by G's ILC (``ilc``; the learned term kept as a function of the
-placement's yaw, see :class:`comotion.tasks.robosuite.PlacementFit`). A fourth series runs the ILC variant with a second
-kind of arm beside a Panda.
+placement's yaw, see :class:`comotion.tasks.robosuite.PlacementFit`). A fourth series runs the
+ILC variant with a second kind of arm beside a Panda.
 
 Targets (chosen for this task): with ILC, success (robosuite's own check, the pot 10 cm above
 the table) with the pot tilted less than 30 degrees in >= 95 % of the episodes, and the
