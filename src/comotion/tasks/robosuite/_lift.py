@@ -184,7 +184,7 @@ class LiftSkill:
                                 self._yielding(settled)), m)
         frame = ObjectFrame.from_pose(np.concatenate([m.extra["object_position"],
                                                       m.extra["object_orientation"]]))
-        features = self.begin_lift(settled)
+        features = self.begin_lift(grasps)
         m = self._lift(sequencer, m, frame, frame.poses_in(settled))
         self.end_lift(features)
         return sequencer.trace(plant.success(), task_measures={"tracking_error_m": error})
