@@ -8,6 +8,10 @@ fingers of a linkage gripper, the Robotiq's, swing up as they close). :func:`cho
 picks the first part of an object whose width the gripper can close on, and the tool offset
 that puts the pads' centre, at that width, on the part's centre; a gripper that can hold no
 part is refused with :class:`GraspGeometryError` naming it, its closing range and the parts.
+The parts of robosuite's objects: :func:`pot_handle_parts` (TwoArmLift's pot) and
+:func:`hammer_handle_part` (TwoArmHandover's hammer). :func:`object_boxes` reads an object's
+collision boxes and :func:`clearance_height` the least tool height at which the open gripper
+(its measured shape) passes over them.
 """
 
 from __future__ import annotations
@@ -27,8 +31,8 @@ from ..._errors import InvalidInputError
 from ...validation import check_array
 
 __all__ = ["GraspChoice", "GraspGeometryError", "GraspPart", "GripperGeometry", "choose_grasp",
-           "clearance_height", "measure_gripper", "object_boxes", "pad_gap",
-           "pot_handle_parts"]
+           "clearance_height", "hammer_handle_part", "measure_gripper", "object_boxes",
+           "pad_gap", "pot_handle_parts"]
 
 _SETTLE_S = 0.5          # after its commands reach their end, the fingers are given this, s
 _MAX_PERIODS = 1000      # bound on the periods a gripper's commands take to reach their end

@@ -262,8 +262,9 @@ class PlacementFit:
 
     ``W(phi) = sum_k phi_k W_k``. Each :meth:`update` with an episode's features ``phi`` and the
     weights learned in it moves the fit towards them, older episodes weighted down by
-    ``forgetting`` per episode; the prior (``P_0 = diag(prior)``) lets the constant feature
-    take the first episodes' weights nearly in full and the others only as placements differ.
+    ``forgetting`` per episode; the prior covariance (``P_0 = diag(1e3, prior, ..., prior)``)
+    lets the constant feature take the first episodes' weights nearly in full and the others
+    only as placements differ.
 
     Parameters
     ----------
@@ -280,6 +281,7 @@ class PlacementFit:
     def __init__(self, shape: tuple[int, ...], n_features: int, forgetting: float,
                  prior: float = 10.0) -> None:
         n_features = check_int("n_features", n_features, minimum=1)
+        shape = tuple(check_int("shape", size, minimum=1) for size in shape)
         self.forgetting = float(check_number("forgetting", forgetting, minimum=0.0,
                                              maximum=1.0, exclusive_minimum=True))
         prior = check_number("prior", prior, minimum=0.0, exclusive_minimum=True)

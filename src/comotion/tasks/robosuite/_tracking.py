@@ -2,16 +2,16 @@
 
 robosuite's operational-space controller leaves a steady error between the commanded and the
 reached tool position that depends on the arm and its configuration (a Sawyer as arm 1 of
-TwoArmLift stops 60-70 mm off its target, a Panda 1-2 mm). :class:`TrackingCorrection` keeps
+TwoArmLift stops 40-70 mm off its target, a Panda 1-5 mm). :class:`TrackingCorrection` keeps
 an offset per arm added to every commanded position; while it integrates, each period adds
-``gain`` times the measured error (commanded minus reached) to it, its length bounded by
-``bound_m``, so a steady error goes to zero. It integrates only in free motion, at a still
-target and a tool at rest (its positions over the last ``window`` periods within ``still_m``
-of each other: the lag of a moving tool is no steady error, and integrating it, or the turning
-points of a tool swinging about its target, would carry the tool past it), and only while
-the measured external force on the tool stays below ``contact_n``: once a tool touches something,
-what is left of its error is the contact's, not the controller's, and the offset stays as it
-is (:meth:`freeze`).
+``gain`` times the measured error (the uncorrected target minus the reached position) to it,
+its length bounded by ``bound_m``, so a steady error goes to zero. It integrates only in free
+motion, at a still target and a tool at rest (its positions over the last ``window`` periods
+within ``still_m`` of each other: the lag of a moving tool is no steady error, and integrating
+it, or the turning points of a tool swinging about its target, would carry the tool past it),
+and only while the measured external force on the tool stays below ``contact_n``: once a tool
+touches something, what is left of its error is the contact's, not the controller's, and the
+offset stays as it is (:meth:`freeze`).
 """
 
 from __future__ import annotations
@@ -79,11 +79,16 @@ class TrackingCorrection:
     def errors(self, poses: NDArray[np.float64], measurement: Measurement
                ) -> NDArray[np.float64]:
         """Each arm's distance from its target position in ``poses`` (n_agents,), m."""
+        poses = self._checked_poses(poses)
         return np.linalg.norm(poses[:, :3] - measurement.position, axis=1)
+
+    def _checked_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+        return check_array("poses", poses, shape=(len(self.offsets), 7))
 
     def update(self, poses: NDArray[np.float64], measurement: Measurement) -> None:
         """Integrate the error between the targets ``poses`` (n_agents, 7; uncorrected) and
         the reached positions, for the arms in free motion (unless frozen)."""
+        poses = self._checked_poses(poses)
         self._recent.append(measurement.position.copy())
         recent = np.array(self._recent)
         spread = np.ptp(recent, axis=0).max(axis=1)
@@ -100,6 +105,8 @@ class TrackingCorrection:
                 ) -> Callable[[int, Measurement], NDArray[np.float64]]:
         """A phase's command that holds the targets ``poses`` (n_agents, 7), integrating the
         error each period, the correction applied."""
+        poses = self._checked_poses(poses)
+
         def command(_: int, measurement: Measurement) -> NDArray[np.float64]:
             self.update(poses, measurement)
             return self.corrected(poses)
@@ -109,6 +116,7 @@ class TrackingCorrection:
                   ) -> Callable[[int, Measurement], NDArray[np.float64]]:
         """A phase's command that steps along ``path`` (n + 1, n_agents, 7; row k + 1 at step
         k) with the offsets as they are (a moving target is not integrated on)."""
+        path = check_array("path", path, shape=(None, len(self.offsets), 7))
         self._recent.clear()
         return lambda k, _: self.corrected(path[k + 1])
 
@@ -116,5 +124,7 @@ class TrackingCorrection:
                 ) -> Callable[[int, Measurement], bool]:
         """A phase's end test: every arm within ``tolerance_m`` of its target in ``poses`` and
         at rest at the last :meth:`update` (see ``still_m``)."""
+        poses = self._checked_poses(poses)
+        check_number("tolerance_m", tolerance_m, minimum=0.0, exclusive_minimum=True)
         return lambda _, measurement: bool(np.all(self.errors(poses, measurement) < tolerance_m)
                                            and np.all(self._still))
