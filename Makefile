@@ -96,9 +96,11 @@ XDIST := -n 2 --dist loadgroup --no-loadscope-reorder
 RS_INSTALL_LOG := $(UV_HOME)/robosuite-install.log
 
 # .venv-robosuite is installed while the main suite runs (mostly downloads and unpacking); its
-# log is printed when the install fails.
+# log is printed when the install fails, and an interrupted run stops the install too (a
+# background job ignores the terminal's Ctrl-C).
 test: $(ENV_STAMP) | $(UV)
 	@$(MAKE) --no-print-directory $(RS_STAMP) > $(RS_INSTALL_LOG) 2>&1 & install=$$!; \
+	trap 'kill $$install 2>/dev/null; exit 130' INT TERM; \
 	$(BIN)/python -m pytest $(XDIST) -q; status=$$?; \
 	if ! wait $$install; then cat $(RS_INSTALL_LOG); exit 1; fi; \
 	exit $$status

@@ -109,7 +109,7 @@ def test_an_iiwa_beside_a_panda_lifts_the_pot_its_pads_on_the_bar(plant):
         seen["n"] += 1
         if m.extra["gripper_closed"].all() and "closed" not in seen:
             seen["closed"] = seen["n"]  # the grasp's first period (15 in all)
-        if seen["n"] == seen.get("closed", -1) + 14:
+        if "closed" in seen and seen["n"] == seen["closed"] + 14:
             env = plant.env
             seen["held"] = [env._check_grasp(gripper=env.robots[arm].gripper["right"],
                                              object_geoms=getattr(env.pot, f"handle{arm}_geoms"))
@@ -233,5 +233,11 @@ def test_the_tracking_correction_integrates_a_steady_error_only_at_rest_and_free
     for _ in range(4):
         tracking.update(target, _measurement(still, np.zeros((2, 3))))
     np.testing.assert_allclose(tracking.offsets[0], [0.0, -0.01, 0.0])
-    with pytest.raises(InvalidInputError):
+    with pytest.raises(InvalidInputError, match=r"^gain must be a number > 0 and <= 1, got 0\.0$"):
         TrackingCorrection(gain=0.0)
+    offsets = tracking.offsets.copy()
+    with pytest.raises(InvalidInputError, match=r"^poses must have shape \(2, 7\), got \(1, 7\)$"):
+        tracking.update(target[:1], _measurement(still, np.zeros((2, 3))))
+    np.testing.assert_array_equal(tracking.offsets, offsets)  # nothing changed
+    with pytest.raises(InvalidInputError, match=r"^tolerance_m must be a number > 0, got -1\.0$"):
+        tracking.settled(target, -1.0)
