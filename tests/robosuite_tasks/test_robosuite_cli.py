@@ -25,6 +25,7 @@ def test_one_lift_episode_writes_rows_summary_key_frames_and_video(tmp_path, cap
     assert summary["episodes"] == 1
     assert summary["success_rate"] == 1.0  # robosuite's own check: the pot 10 cm up
     assert summary["tilt_deg_max"] < 30.0
+    assert summary["grippers"] is None  # each arm's own gripper
     assert list(summary)[:4] == ["task", "robots", "episodes", "configuration"]
     assert set(summary["internal_force_rms_N"]) == {"first", "last", "window"}
     rows = json.loads((out / "episodes.json").read_text())["episodes"]

@@ -14,6 +14,7 @@ from comotion.tasks.robosuite import (
     GraspGeometryError,
     HandoverParameters,
     HandoverSkill,
+    hammer_handle_part,
     measure_gripper,
     score_episode,
 )
@@ -190,6 +191,7 @@ def test_a_gripper_that_cannot_hold_the_handle_is_refused_before_anything_moves(
     try:
         with pytest.raises(GraspGeometryError) as error:
             skill.run_episode(plant)
+        simulated_s = plant.data.time  # the episode's reset and nothing after it
         robotiq = measure_gripper(plant, 1)
         width = 2000.0 * plant.env.hammer.handle_radius  # the box handle lies on a face
     finally:
@@ -200,3 +202,9 @@ def test_a_gripper_that_cannot_hold_the_handle_is_refused_before_anything_moves(
         f"{1000 * robotiq.closed_width_m:.1f} mm (a part must be at least 4 mm wider than "
         f"closed and 10 mm narrower than open); offered: hammer handle {width:.1f} mm")
     assert skill.phases_ == [] and skill.phase_names_ == []
+    assert simulated_s == 0.0
+
+
+def test_a_handle_part_needs_a_closing_direction():
+    with pytest.raises(InvalidInputError, match=r"^closing must be a non-zero direction$"):
+        hammer_handle_part(None, np.zeros(3), np.zeros(3))
