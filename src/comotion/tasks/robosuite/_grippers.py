@@ -71,7 +71,9 @@ class GripperGeometry:
     open_extent_m : ndarray (k, 2)
         The open gripper's shape: for each corner of its collision geoms' bounding boxes, its
         distance from the tool's z axis and how far it lies beyond the grip site along that
-        axis (negative: above the grip site, towards the wrist), m.
+        axis (negative: above the grip site, towards the wrist), m. Its default, one corner
+        at the grip site, describes a gripper with nothing around or beyond that point
+        (:func:`measure_gripper` always measures it).
     """
 
     gripper: str
