@@ -74,10 +74,14 @@ class HandoverParameters:
         Holding still after each move and at the start, s.
     arrive_s : float
         How much longer a hold after a move lasts at most while a moved tool is still more
-        than ``arrive_m`` from its goal, s (an arm whose controller lags, a Sawyer's, arrives
-        before its gripper closes).
+        than ``arrive_m`` or ``arrive_rad`` from its goal, s (an arm whose controller lags, a
+        Sawyer's, arrives before its gripper closes or the next move starts from it).
     arrive_m : float
-        A moved tool within this of its goal has arrived, m.
+        A moved tool within this of its goal position (and ``arrive_rad`` of its goal
+        orientation) has arrived, m.
+    arrive_rad : float
+        A moved tool's largest orientation error to have arrived, rad (the turn in place ends
+        where a lagging wrist has followed it).
     grasp_s : float
         Time a gripper is given to close or open, s.
     hold_s : float
@@ -108,6 +112,7 @@ class HandoverParameters:
     settle_s: float = 0.15
     arrive_s: float = 1.0
     arrive_m: float = 0.005
+    arrive_rad: float = float(np.radians(3.0))
     grasp_s: float = 0.6
     hold_s: float = 2.0
     above_m: float = 0.10
@@ -123,8 +128,8 @@ class HandoverParameters:
     ilc_l: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("move_s", "settle_s", "arrive_m", "grasp_s", "hold_s", "above_m", "lift_m",
-                     "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
+        for name in ("move_s", "settle_s", "arrive_m", "arrive_rad", "grasp_s", "hold_s",
+                     "above_m", "lift_m", "head_gap_m", "end_depth_m", "before_m", "back_off_m"):
             check_number(name, getattr(self, name), minimum=0.0, exclusive_minimum=True)
         check_number("arrive_s", self.arrive_s, minimum=0.0)
         check_number("pitch_rad", self.pitch_rad, minimum=0.0, maximum=np.pi / 2)
@@ -371,7 +376,7 @@ class HandoverSkill:
         """The arms in ``goals`` move by their demonstrated moves (a ``turn`` with the
         orientation slerped by their minimum-jerk profile, :func:`_turning`), the others hold;
         then all hold their goals for ``settle_s``, longer (up to ``arrive_s``) while a moved
-        tool is still more than ``arrive_m`` from its goal."""
+        tool is still more than ``arrive_m`` or ``arrive_rad`` from its goal."""
         start = self._poses(m)
         targets = start.copy()
         for arm, goal in goals.items():
@@ -388,7 +393,8 @@ class HandoverSkill:
         p = self.parameters
         return sequencer.run(_arrival(f"{name} hold", targets, list(goals),
                                       steps_in(p.settle_s, self.dt),
-                                      int(round(p.arrive_s / self.dt)), p.arrive_m), m)
+                                      int(round(p.arrive_s / self.dt)), p.arrive_m,
+                                      p.arrive_rad), m)
 
     def _double_hold(self, sequencer: PhaseSequencer, m: Measurement) -> Measurement:
         """Both hold the hammer for ``hold_s``, coupled through the horizontal wrist forces."""
@@ -400,13 +406,16 @@ class HandoverSkill:
 
 
 def _arrival(name: str, targets: NDArray[np.float64], arms: list[int], settle: int,
-             longer: int, within_m: float) -> Phase:
+             longer: int, within_m: float, within_rad: float) -> Phase:
     """The hold of tool poses ``targets`` (2, 7) after a move of the arms ``arms``: ``settle``
-    periods, then until each of those tools is within ``within_m`` m of its target, at most
-    ``longer`` periods more."""
+    periods, then until each of those tools is within ``within_m`` m and ``within_rad`` rad
+    of its target, at most ``longer`` periods more."""
     def arrived(k: int, now: Measurement) -> bool:
         off = np.linalg.norm(now.position[arms] - targets[arms, :3], axis=1)
-        return k + 1 >= settle and bool(np.all(off <= within_m))
+        turned = [pr.quaternion_dist(now.extra["orientation"][arm], targets[arm, 3:])
+                  for arm in arms]
+        return (k + 1 >= settle and bool(np.all(off <= within_m))
+                and all(angle <= within_rad for angle in turned))
     return Phase(name, settle + longer, hold(targets), until=arrived)
 
 
