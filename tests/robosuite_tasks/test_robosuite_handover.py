@@ -93,8 +93,9 @@ def test_when_every_try_fails_the_episode_stops_there_and_its_row_says_where():
 @pytest.mark.parametrize(("make", "message"), [
     (lambda: HandoverParameters(tries=0), "tries must be an integer >= 1 and <= 10, got 0"),
     (lambda: HandoverParameters(tries=1.5), "tries must be an integer, got 1.5"),
+    (lambda: HandoverParameters(arrive_rad=0.0), "arrive_rad must be a number > 0, got 0.0"),
 ])
-def test_bad_numbers_of_tries_are_refused_in_one_line(make, message):
+def test_bad_parameters_are_refused_in_one_line(make, message):
     with pytest.raises(InvalidInputError) as error:
         make()
     assert str(error.value) == message
