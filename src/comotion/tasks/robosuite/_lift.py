@@ -206,7 +206,7 @@ class LiftSkill:
         if self.ilc is not None:
             low, high = self._seen_yaw_changes
             change = min(max(float(features[1]), low), high)
-            self.coupled.learned.weights_ = self.placement.predict([1.0, change, change ** 2])
+            self.coupled.learned.weights_ = self.placement.predict(_yaw_features(change))
         return features
 
     def end_lift(self, features: ArrayLike) -> None:
@@ -227,8 +227,7 @@ class LiftSkill:
         yaw = float(np.arctan2(line[1], line[0]))
         if self._reference_yaw is None:
             self._reference_yaw = yaw
-        change = (yaw - self._reference_yaw + np.pi) % (2.0 * np.pi) - np.pi
-        return np.array([1.0, change, change ** 2])
+        return _yaw_features((yaw - self._reference_yaw + np.pi) % (2.0 * np.pi) - np.pi)
 
     def _yielding(self, poses: NDArray[np.float64]
                   ) -> Callable[[int, Measurement], NDArray[np.float64]]:
@@ -329,6 +328,12 @@ def _grasp_poses(plant: Any, start: NDArray[np.float64]) -> NDArray[np.float64]:
     down = np.array([0.0, 0.0, -1.0])
     return np.stack([choose_grasp(measure_gripper(plant, arm), pot_handle_parts(plant, arm),
                                   down, start[arm, 3:]).pose for arm in range(2)])
+
+
+def _yaw_features(change: float) -> NDArray[np.float64]:
+    """A placement's features from its grasp line's yaw change, rad: 1, the change, its
+    square."""
+    return np.array([1.0, change, change ** 2])
 
 
 def _approach(plant: Any, start: NDArray[np.float64], grasps: NDArray[np.float64],
